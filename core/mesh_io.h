@@ -1,0 +1,27 @@
+#pragma once
+/// @file
+/// @brief Loading and saving triangle meshes.
+
+#include <filesystem>
+#include <span>
+
+#include "core/mesh.h"
+
+namespace il {
+
+/// @brief Loads a mesh from OBJ (tinyobjloader), PLY, OFF or STL (OpenMesh).
+///
+/// Polygons are fan-triangulated. Non-manifold input (triangle soups) is kept whole: no face
+/// is dropped. The result is validated (see TriangleMesh::validate).
+/// @throw IoError when the file is missing, unreadable or of an unknown extension.
+/// @throw DataError when the file holds no usable triangles or non-finite coordinates.
+TriangleMesh loadMesh(const std::filesystem::path& path);
+
+/// @brief Writes a binary PLY with optional per-vertex scalar and RGB colour, atomically.
+/// @param scalars empty, or one value per vertex (written as property `float scalar`).
+/// @param colors empty, or one RGB triple (0..255) per vertex.
+void savePly(const std::filesystem::path& path, const TriangleMesh& mesh,
+             std::span<const float> scalars = {},
+             std::span<const std::array<std::uint8_t, 3>> colors = {});
+
+}  // namespace il

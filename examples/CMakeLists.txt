@@ -1,0 +1,7 @@
+file(GLOB IL_EXAMPLE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(src ${IL_EXAMPLE_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(example_${name} ${src})
+  target_compile_options(example_${name} PRIVATE ${IL_WARNINGS})
+  target_link_libraries(example_${name} PRIVATE il::scenes)
+endforeach()

@@ -1,0 +1,51 @@
+#pragma once
+/// @file
+/// @brief Runs a scene end to end: sensors, drivers, capture, encoding, output files.
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+
+#include "core/closest_point.h"
+#include "core/progress.h"
+#include "drivers/motion_driver.h"
+#include "landscape/encoder.h"
+#include "landscape/recorder.h"
+#include "scenes/scene.h"
+
+namespace il::scenes {
+
+struct RunOptions {
+  std::filesystem::path output_dir;      ///< empty: write nothing
+  std::optional<std::uint64_t> seed;     ///< overrides the scene's seed
+  bool write_visuals = true;             ///< VTK / VDB files as the scene's `output` says
+  ProgressFn progress;
+};
+
+/// Seconds spent per stage (kept out of the signature, written to run.json).
+struct RunTimings {
+  double sensors = 0, capture = 0, encode = 0, write = 0;
+};
+
+struct RunResult {
+  landscape::Signature signature;
+  std::size_t samples = 0;
+  std::size_t recorder_bytes = 0;
+  RunTimings timings;
+};
+
+/// Builds the scene's drivers (a CompositeDriver when there are several), seeded from `seed`.
+std::unique_ptr<drivers::MotionDriver> makeDrivers(const Scene& scene, std::uint64_t seed);
+
+/// @brief Runs the capture loop: records frame 0 at t = 0, then advances the driver by the
+/// capture step and records, until the duration is reached or the driver is finished.
+void capture(drivers::MotionDriver& driver, landscape::Recorder& recorder,
+             const landscape::CaptureSettings& settings, const ProgressFn& progress = {});
+
+/// @brief Runs the whole pipeline and writes, under `options.output_dir`:
+/// signature.sig.json, signature.sig, run.json (timings; the only non-deterministic file)
+/// and, when asked, object.vtk, sensors.vtk, trajectories.vtk, fields.vdb, sensor_index.vdb.
+RunResult runScene(const Scene& scene, const RunOptions& options);
+
+}  // namespace il::scenes

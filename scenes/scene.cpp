@@ -1,0 +1,263 @@
+#include "scenes/scene.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <numbers>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/hash.h"
+#include "core/mesh_io.h"
+#include "scenes/json_reader.h"
+#include "scenes/procedural.h"
+
+namespace il::scenes {
+namespace {
+
+using detail::ObjectReader;
+using nlohmann::json;
+
+constexpr std::string_view kBuiltinPrefix = "builtin:";
+
+double unitScale(const std::string& units, const std::string& where) {
+  if (units == "m") return 1.0;
+  if (units == "cm") return 0.01;
+  if (units == "mm") return 0.001;
+  if (units == "in") return 0.0254;
+  if (units == "ft") return 0.3048;
+  throw ConfigError(where + " is '" + units + "' (valid: m, cm, mm, in, ft)");
+}
+
+void readTransform(ObjectReader r, TransformSpec& t) {
+  r.optional("translate", t.translate);
+  r.optional("rotate_deg", t.rotate_deg);
+  r.optional("scale", t.scale);
+  if (!std::isfinite(t.scale) || t.scale <= 0.0) r.fail("scale", "must be finite and > 0");
+  for (double v : t.translate) {
+    if (!std::isfinite(v)) r.fail("translate", "must be finite");
+  }
+  for (double v : t.rotate_deg) {
+    if (!std::isfinite(v)) r.fail("rotate_deg", "must be finite");
+  }
+  r.finish();
+}
+
+/// Reads `mesh`, `units` and `transform` of an object or rigid driver.
+void readMesh(ObjectReader& r, MeshSpec& m, const std::filesystem::path& sceneDir,
+              const std::string& file) {
+  m.mesh = r.required<std::string>("mesh");
+  r.optional("units", m.units);
+  unitScale(m.units, file + ": " + r.childPath("units"));
+  readTransform(r.object("transform"), m.transform);
+  if (m.mesh.starts_with(kBuiltinPrefix)) {
+    const auto names = builtinMeshNames();
+    const std::string name = m.mesh.substr(kBuiltinPrefix.size());
+    if (std::find(names.begin(), names.end(), name) == names.end()) {
+      std::string valid;
+      for (const auto& n : names) valid += (valid.empty() ? "" : ", ") + n;
+      r.fail("mesh", "names unknown builtin '" + name + "' (valid: " + valid + ")");
+    }
+  } else {
+    m.resolved = std::filesystem::absolute(sceneDir / m.mesh).lexically_normal();
+  }
+}
+
+Quatf rotationFromDegrees(const std::array<double, 3>& deg) {
+  const double k = std::numbers::pi / 180.0;
+  const Eigen::Quaterniond q = Eigen::AngleAxisd(deg[2] * k, Eigen::Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(deg[1] * k, Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(deg[0] * k, Eigen::Vector3d::UnitX());
+  return q.cast<float>();
+}
+
+DriverSpec readDriver(ObjectReader r, const std::filesystem::path& sceneDir,
+                      const std::string& file) {
+  DriverSpec d;
+  d.type = r.required<std::string>("type");
+  if (d.type == "rigid") {
+    readMesh(r, d.shape, sceneDir, file);
+    r.optional("particle_count", d.particle_count);
+    if (d.particle_count == 0) r.fail("particle_count", "must be > 0");
+    const auto keys = r.array("keyframes");
+    if (keys.empty()) r.fail("keyframes", "must hold at least one keyframe");
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      ObjectReader k(*keys[i], r.childPath("keyframes") + "/" + std::to_string(i), file);
+      KeyframeSpec key;
+      key.time_seconds = k.required<double>("time_seconds");
+      k.optional("translate", key.translate);
+      k.optional("rotate_deg", key.rotate_deg);
+      k.finish();
+      if (i > 0 && !(key.time_seconds > d.keyframes.back().time_seconds)) {
+        k.fail("time_seconds", "must be greater than the previous keyframe's");
+      }
+      d.keyframes.push_back(key);
+    }
+  } else if (d.type == "replay") {
+    d.file = std::filesystem::absolute(sceneDir / r.required<std::string>("file"))
+                 .lexically_normal();
+    r.optional("time_offset_seconds", d.time_offset_seconds);
+  } else {
+    r.fail("type", "is '" + d.type + "' (valid: rigid, replay)");
+  }
+  r.finish();
+  return d;
+}
+
+/// Runs a settings struct's own validate() and prefixes the file name to its message.
+template <typename Settings>
+void validateIn(const Settings& s, const std::string& path, const std::string& file) {
+  try {
+    s.validate(path);
+  } catch (const ConfigError& e) {
+    throw ConfigError(file + ": " + e.what());
+  }
+}
+
+}  // namespace
+
+Affine3f TransformSpec::matrix() const {
+  Affine3f m = Affine3f::Identity();
+  m.translate(Vec3f(static_cast<float>(translate[0]), static_cast<float>(translate[1]),
+                    static_cast<float>(translate[2])));
+  m.rotate(rotationFromDegrees(rotate_deg));
+  m.scale(static_cast<float>(scale));
+  return m;
+}
+
+TriangleMesh MeshSpec::load() const {
+  TriangleMesh m;
+  if (mesh.starts_with(kBuiltinPrefix)) {
+    m = builtinMesh(mesh.substr(kBuiltinPrefix.size()));
+  } else {
+    m = loadMesh(resolved);
+  }
+  Affine3f placement = transform.matrix();
+  placement.scale(static_cast<float>(unitScale(units, "units")));
+  m.transform(placement);
+  m.validate(mesh);
+  return m;
+}
+
+Scene parseScene(const std::string& text, const std::filesystem::path& source) {
+  const std::string file = source.string();
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw IoError(file + ": not valid JSON (" + e.what() + ")");
+  }
+  const std::filesystem::path dir = std::filesystem::absolute(source).parent_path();
+  Scene s;
+  s.source = source;
+  ObjectReader root(j, "", file);
+  s.name = source.stem().string();
+  root.optional("name", s.name);
+  root.optional("seed", s.seed);
+
+  ObjectReader object = root.object("object");
+  readMesh(object, s.object, dir, file);
+  object.finish();
+
+  ObjectReader space = root.object("interaction_space");
+  space.optional("margin", s.interaction_space.margin);
+  if (space.has("min") != space.has("max")) {
+    space.fail(space.has("min") ? "max" : "min", "is required when the other corner is given");
+  }
+  if (space.has("min")) {
+    s.interaction_space.min.emplace();
+    s.interaction_space.max.emplace();
+    space.optional("min", *s.interaction_space.min);
+    space.optional("max", *s.interaction_space.max);
+  }
+  if (!std::isfinite(s.interaction_space.margin) || s.interaction_space.margin < 0.0) {
+    space.fail("margin", "must be finite and >= 0");
+  }
+  space.finish();
+
+  const auto drivers = root.array("drivers");
+  if (drivers.empty()) root.fail("drivers", "must hold at least one driver");
+  for (std::size_t i = 0; i < drivers.size(); ++i) {
+    s.drivers.push_back(
+        readDriver(ObjectReader(*drivers[i], "/drivers/" + std::to_string(i), file), dir, file));
+  }
+
+  ObjectReader capture = root.object("capture");
+  capture.optional("dt_seconds", s.capture.dt_seconds);
+  capture.optional("duration_seconds", s.capture.duration_seconds);
+  capture.optional("max_samples", s.capture.max_samples);
+  capture.finish();
+  validateIn(s.capture, "/capture", file);
+
+  ObjectReader landscape = root.object("landscape");
+  ObjectReader sensors = landscape.object("sensors");
+  double sampleDistance = s.sensors.sample_distance, darts = s.sensors.darts_per_sample;
+  sensors.optional("sample_distance", sampleDistance);
+  sensors.optional("max_depth", s.sensors.max_depth);
+  sensors.optional("darts_per_sample", darts);
+  s.sensors.sample_distance = static_cast<float>(sampleDistance);
+  s.sensors.darts_per_sample = static_cast<float>(darts);
+  sensors.finish();
+  validateIn(s.sensors, "/landscape/sensors", file);
+
+  ObjectReader encoder = landscape.object("encoder");
+  encoder.optional("field_resolution", s.encoder.field_resolution);
+  std::string mode(landscape::fieldModeName(s.encoder.field_mode));
+  encoder.optional("field_mode", mode);
+  try {
+    s.encoder.field_mode = landscape::fieldModeFromName(mode);
+  } catch (const ConfigError& e) {
+    encoder.fail("field_mode", e.what());
+  }
+  encoder.optional("bins", s.encoder.bins);
+  encoder.optional("time_spans", s.encoder.time_spans);
+  ObjectReader scales = encoder.object("scales");
+  for (int a = 0; a < landscape::kScaledAttributeCount; ++a) {
+    scales.optional(std::string(landscape::attributeName(landscape::Attribute(a))),
+                    s.encoder.scales[a]);
+  }
+  scales.finish();
+  encoder.finish();
+  landscape.finish();
+  validateIn(s.encoder, "/landscape/encoder", file);
+
+  ObjectReader output = root.object("output");
+  output.optional("object_vtk", s.output.object_vtk);
+  output.optional("sensors_vtk", s.output.sensors_vtk);
+  output.optional("trajectories_vtk", s.output.trajectories_vtk);
+  output.optional("fields_vdb", s.output.fields_vdb);
+  output.optional("sensor_index_vdb", s.output.sensor_index_vdb);
+  output.finish();
+  root.finish();
+
+  // Identity of the inputs: canonical JSON (sorted keys, no whitespace) plus every file read.
+  Hasher hasher;
+  hasher.update(j.dump());
+  if (!s.object.resolved.empty()) hasher.updateFile(s.object.resolved);
+  for (const DriverSpec& d : s.drivers) {
+    if (!d.shape.resolved.empty()) hasher.updateFile(d.shape.resolved);
+    if (!d.file.empty()) hasher.updateFile(d.file);
+  }
+  s.hash = hasher.hex();
+  return s;
+}
+
+Scene loadScene(const std::filesystem::path& path) {
+  if (!std::filesystem::exists(path)) throw IoError(path.string() + ": no such scene file");
+  return parseScene(readFile(path), path);
+}
+
+std::filesystem::path sceneLibraryDir() {
+  if (const char* env = std::getenv("IL_SCENE_LIBRARY")) return env;
+  return IL_SCENE_LIBRARY_DIR;
+}
+
+std::filesystem::path resolveScenePath(const std::string& nameOrPath) {
+  if (std::filesystem::exists(nameOrPath)) return nameOrPath;
+  const auto library = sceneLibraryDir() / (nameOrPath + ".json");
+  if (!nameOrPath.ends_with(".json") && std::filesystem::exists(library)) return library;
+  throw IoError(nameOrPath + ": no such scene file or library scene (library: " +
+                sceneLibraryDir().string() + ")");
+}
+
+}  // namespace il::scenes

@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Installs every build and run dependency from Debian's packages. Run as root on a fresh machine.
+set -euo pipefail
+export DEBIAN_FRONTEND=noninteractive
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends \
+  build-essential cmake ninja-build pkg-config git \
+  libeigen3-dev libtbb-dev libopenvdb-dev libboost-iostreams-dev libblosc-dev zlib1g-dev \
+  libnanoflann-dev libopenmesh-dev libtinyobjloader-dev libassimp-dev \
+  nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev >/dev/null
+echo "setup: dependencies installed"

@@ -1,0 +1,18 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One executable per *_test.cpp so that a failing build or crash stays local to one file.
+file(GLOB IL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+foreach(src ${IL_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_compile_options(${name} PRIVATE ${IL_WARNINGS})
+  target_link_libraries(${name} PRIVATE il::scenes GTest::gtest_main GTest::gmock)
+  target_compile_definitions(${name} PRIVATE
+    IL_SOURCE_DIR="${PROJECT_SOURCE_DIR}" IL_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/output")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
+
+if(IL_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,8 @@
+find_package(benchmark REQUIRED)
+file(GLOB IL_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+foreach(src ${IL_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_compile_options(${name} PRIVATE ${IL_WARNINGS})
+  target_link_libraries(${name} PRIVATE il::scenes benchmark::benchmark_main)
+endforeach()

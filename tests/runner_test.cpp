@@ -1,0 +1,76 @@
+// End-to-end: a scene file through capture and encoding to files on disk.
+#include "scenes/runner.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include <tbb/global_control.h>
+
+#include "core/atomic_file.h"
+#include "landscape/signature_io.h"
+
+namespace il::scenes {
+namespace {
+
+const std::filesystem::path kDir = std::filesystem::path(IL_TEST_OUTPUT_DIR) / "runner";
+
+/// The library's default scene, shortened so that the test stays quick.
+Scene quickScene() {
+  Scene s = loadScene(resolveScenePath("sweep_chair"));
+  s.capture.duration_seconds = 2.0;
+  s.drivers[0].particle_count = 500;
+  return s;
+}
+
+TEST(Runner, WritesSignatureAndVisualFiles) {
+  RunOptions options;
+  options.output_dir = kDir / "full";
+  const RunResult r = runScene(quickScene(), options);
+  EXPECT_GT(r.samples, 1000u);
+  EXPECT_GT(r.signature.full().active_sensors, 10u);
+  EXPECT_EQ(r.signature.stats.frames, 81u);  // t = 0, 0.025, ..., 2.0
+  EXPECT_GT(r.signature.stats.sensors, 1000u);
+  for (const char* name : {"signature.sig.json", "signature.sig", "run.json", "object.vtk",
+                           "sensors.vtk", "trajectories.vtk", "fields.vdb", "sensor_index.vdb"}) {
+    EXPECT_TRUE(std::filesystem::exists(options.output_dir / name)) << name;
+  }
+  const auto fromJson = landscape::readSignature(options.output_dir / "signature.sig.json");
+  const auto fromBinary = landscape::readSignature(options.output_dir / "signature.sig");
+  EXPECT_EQ(landscape::distance(fromJson, r.signature), 0.0);
+  EXPECT_EQ(fromBinary.full().histograms, r.signature.full().histograms);
+  EXPECT_EQ(fromJson.scene_hash, quickScene().hash);
+}
+
+TEST(Runner, SameSeedGivesBitIdenticalSignatureFilesAtAnyThreadCount) {
+  std::string files[2];
+  for (int threads : {1, 2}) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+    RunOptions options;
+    options.output_dir = kDir / ("threads" + std::to_string(threads));
+    options.write_visuals = false;
+    runScene(quickScene(), options);
+    files[threads - 1] = readFile(options.output_dir / "signature.sig.json") +
+                         readFile(options.output_dir / "signature.sig");
+  }
+  EXPECT_EQ(files[0], files[1]);
+}
+
+TEST(Runner, DifferentSeedsOrScenesGiveDifferentSignatures) {
+  RunOptions options;
+  const RunResult a = runScene(quickScene(), options);
+  options.seed = 99;
+  const RunResult b = runScene(quickScene(), options);
+  EXPECT_EQ(b.signature.seed, 99u);
+  EXPECT_GT(landscape::distance(a.signature, b.signature), 0.0);
+
+  // A faster sweep is a different interaction in time-variant mode.
+  Scene fast = quickScene();
+  for (auto& k : fast.drivers[0].keyframes) k.time_seconds *= 0.5;
+  options.seed.reset();
+  const RunResult c = runScene(fast, options);
+  EXPECT_GT(landscape::distance(a.signature, c.signature), 0.0);
+}
+
+}  // namespace
+}  // namespace il::scenes

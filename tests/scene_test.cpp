@@ -1,0 +1,102 @@
+#include "scenes/scene.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+
+namespace il::scenes {
+namespace {
+
+const std::filesystem::path kDir = std::filesystem::path(IL_TEST_OUTPUT_DIR) / "scene";
+
+std::string minimalScene(const std::string& objectMesh = "builtin:chair") {
+  return R"({
+    "object": { "mesh": ")" + objectMesh + R"(" },
+    "drivers": [ { "type": "rigid", "mesh": "builtin:sphere",
+                   "keyframes": [ { "time_seconds": 0 }, { "time_seconds": 1, "translate": [1, 0, 0] } ] } ]
+  })";
+}
+
+/// Expects `text` to fail to parse with the given exception type and message fragment.
+template <typename E>
+void expectError(const std::string& text, const std::string& needle) {
+  const auto path = kDir / "bad.json";
+  writeTextAtomically(path, text);
+  try {
+    loadScene(path);
+    FAIL() << "expected an error containing '" << needle << "'";
+  } catch (const E& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(Scene, LibrarySceneLoadsWithItsSettings) {
+  const Scene s = loadScene(resolveScenePath("sweep_chair"));
+  EXPECT_EQ(s.name, "sweep_chair");
+  ASSERT_EQ(s.drivers.size(), 1u);
+  EXPECT_EQ(s.drivers[0].type, "rigid");
+  EXPECT_EQ(s.drivers[0].keyframes.size(), 4u);
+  EXPECT_EQ(s.capture.dt_seconds, 0.025);
+  EXPECT_EQ(s.encoder.field_resolution, 8);
+  EXPECT_EQ(s.hash.size(), 16u);
+  EXPECT_GT(s.object.load().triangleCount(), 0u);
+}
+
+TEST(Scene, DefaultsFollowThePaper) {
+  writeTextAtomically(kDir / "min.json", minimalScene());
+  const Scene s = loadScene(kDir / "min.json");
+  EXPECT_EQ(s.name, "min");
+  EXPECT_EQ(s.drivers[0].particle_count, 2000u);
+  EXPECT_FLOAT_EQ(s.sensors.sample_distance, 0.1f);
+  EXPECT_EQ(s.sensors.max_depth, 8);
+  EXPECT_EQ(s.encoder.field_resolution, 8);
+  EXPECT_EQ(s.capture.dt_seconds, 0.025);
+}
+
+TEST(Scene, UnknownAndIllTypedKeysNameTheJsonPath) {
+  std::string typo = minimalScene();
+  typo.replace(typo.find("\"translate\""), 11, "\"tranlate\"");
+  expectError<ConfigError>(typo, "/drivers/0/keyframes/1/tranlate: unknown key");
+  expectError<ConfigError>(R"({"object": {"mesh": "builtin:box"}, "drivers": [], "colour": 1})",
+                           "/colour: unknown key");
+  std::string badType = minimalScene();
+  badType.insert(badType.rfind('}'), R"(, "landscape": {"encoder": {"bins": "16"}})");
+  expectError<ConfigError>(badType, "/landscape/encoder/bins must be an integer");
+  std::string badValue = minimalScene();
+  badValue.insert(badValue.rfind('}'), R"(, "capture": {"dt_seconds": -1})");
+  expectError<ConfigError>(badValue, "dt_seconds");
+  std::string badMode = minimalScene();
+  badMode.insert(badMode.rfind('}'), R"(, "landscape": {"encoder": {"field_mode": "fast"}})");
+  expectError<ConfigError>(badMode, "/landscape/encoder/field_mode");
+  expectError<ConfigError>(R"({"object": {"mesh": "builtin:box"}, "drivers": [{"type": "warp"}]})",
+                           "/drivers/0/type");
+  expectError<ConfigError>(R"({"drivers": []})", "/object/mesh is required");
+  expectError<IoError>("{ \"object\": ", "not valid JSON");
+  EXPECT_THROW(loadScene(kDir / "missing.json"), IoError);
+}
+
+TEST(Scene, MissingEmptyAndNanMeshesGiveTheirErrors) {
+  expectError<IoError>(minimalScene("no_such_mesh.obj"), "no_such_mesh.obj");
+  writeTextAtomically(kDir / "empty.obj", "# nothing\n");
+  writeTextAtomically(kDir / "empty.json", minimalScene("empty.obj"));
+  EXPECT_THROW(loadScene(kDir / "empty.json").object.load(), DataError);
+  writeTextAtomically(kDir / "nan.obj", "v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n");
+  writeTextAtomically(kDir / "nan.json", minimalScene("nan.obj"));
+  EXPECT_THROW(loadScene(kDir / "nan.json").object.load(), DataError);
+  expectError<ConfigError>(minimalScene("builtin:teapot"), "/object/mesh names unknown builtin");
+}
+
+TEST(Scene, HashChangesWithTheMeshFileContents) {
+  writeTextAtomically(kDir / "tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  writeTextAtomically(kDir / "tri.json", minimalScene("tri.obj"));
+  const std::string before = loadScene(kDir / "tri.json").hash;
+  EXPECT_EQ(loadScene(kDir / "tri.json").hash, before);
+  writeTextAtomically(kDir / "tri.obj", "v 0 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\n");
+  EXPECT_NE(loadScene(kDir / "tri.json").hash, before);
+}
+
+}  // namespace
+}  // namespace il::scenes
