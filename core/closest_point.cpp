@@ -81,11 +81,12 @@ Vec3dLocal closestOnTriangle(const Vec3dLocal& p, const Vec3dLocal& a, const Vec
   return e1 <= e2 ? q1 : q2;
 }
 
-/// A triangle as the hierarchy stores it: corners copied, normal precomputed.
-struct StoredTriangle {
+/// What a leaf visit reads for one triangle: its corners and its own box. The box is a
+/// cheap lower bound on the distance that skips most exact tests (a leaf box is looser
+/// than the boxes of the triangles in it).
+struct LeafTriangle {
   Vec3f a, b, c;
-  Vec3f normal;
-  std::uint32_t index;  // into the caller's mesh
+  Vec3f lo, hi;
 };
 
 /// 32-byte node. Inner node: children are this + 1 and `right`; leaf: `count` triangles
@@ -97,11 +98,15 @@ struct Node {
   std::uint32_t count = 0;  // 0 for an inner node
 };
 
+#ifndef IL_BVH_LEAF
 constexpr std::uint32_t kLeafSize = 4;
+#else
+constexpr std::uint32_t kLeafSize = IL_BVH_LEAF;
+#endif
 constexpr int kMaxDepth = 64;  // median splits halve: depth <= log2(2^32) + 1
 
-inline float boxDistance2(const Node& node, const Vec3f& p) {
-  const Vec3f d = (node.lo - p).cwiseMax(p - node.hi).cwiseMax(0.f);
+inline float boxDistance2(const Vec3f& lo, const Vec3f& hi, const Vec3f& p) {
+  const Vec3f d = (lo - p).cwiseMax(p - hi).cwiseMax(0.f);
   return d.squaredNorm();
 }
 
@@ -130,7 +135,9 @@ Vec3f closestPointOnTriangle(const Vec3f& p, const Vec3f& a, const Vec3f& b, con
 
 struct SurfaceQuery::Impl {
   std::vector<Node> nodes;
-  std::vector<StoredTriangle> triangles;  // in leaf order
+  std::vector<LeafTriangle> triangles;  // in leaf order
+  std::vector<Vec3f> normals;           // face normals, leaf order
+  std::vector<std::uint32_t> source;    // index into the caller's mesh, leaf order
   float onSurface = 0.f;
 
   std::uint32_t build(std::vector<std::uint32_t>& order, const std::vector<Vec3f>& centroids,
@@ -188,10 +195,15 @@ SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh) : impl_(std::make_unique<Im
   impl_->nodes.reserve(2 * order.size() / kLeafSize + 1);
   impl_->build(order, centroids, 0, static_cast<std::uint32_t>(order.size()), mesh);
   impl_->triangles.reserve(order.size());
+  impl_->normals.reserve(order.size());
+  impl_->source = order;
   for (const std::uint32_t t : order) {
     const auto& tri = mesh.triangles[t];
-    impl_->triangles.push_back({mesh.vertices[tri[0]], mesh.vertices[tri[1]], mesh.vertices[tri[2]],
-                                mesh.faceNormal(t), t});
+    const Vec3f& a = mesh.vertices[tri[0]];
+    const Vec3f& b = mesh.vertices[tri[1]];
+    const Vec3f& c = mesh.vertices[tri[2]];
+    impl_->triangles.push_back({a, b, c, a.cwiseMin(b).cwiseMin(c), a.cwiseMax(b).cwiseMax(c)});
+    impl_->normals.push_back(mesh.faceNormal(t));
   }
   impl_->onSurface = onSurfaceTolerance(mesh.bounds());
 }
@@ -206,7 +218,7 @@ std::size_t SurfaceQuery::triangleCount() const {
 
 SurfacePoint SurfaceQuery::closest(const Vec3f& query) const {
   const std::vector<Node>& nodes = impl_->nodes;
-  const std::vector<StoredTriangle>& triangles = impl_->triangles;
+  const std::vector<LeafTriangle>& triangles = impl_->triangles;
   const Vec3dLocal p = query.cast<double>();
 
   double best2 = std::numeric_limits<double>::infinity();
@@ -222,7 +234,8 @@ SurfacePoint SurfaceQuery::closest(const Vec3f& query) const {
     const Node& node = nodes[current];
     if (node.count > 0) {
       for (std::uint32_t i = node.firstOrRight; i < node.firstOrRight + node.count; ++i) {
-        const StoredTriangle& tri = triangles[i];
+        const LeafTriangle& tri = triangles[i];
+        if (boxDistance2(tri.lo, tri.hi, query) > best2) continue;
         const Vec3dLocal q =
             closestOnTriangle(p, tri.a.cast<double>(), tri.b.cast<double>(), tri.c.cast<double>());
         const double d2 = (p - q).squaredNorm();
@@ -235,8 +248,8 @@ SurfacePoint SurfaceQuery::closest(const Vec3f& query) const {
     } else {
       std::uint32_t nearChild = current + 1;
       std::uint32_t farChild = node.firstOrRight;
-      float nearD2 = boxDistance2(nodes[nearChild], query);
-      float farD2 = boxDistance2(nodes[farChild], query);
+      float nearD2 = boxDistance2(nodes[nearChild].lo, nodes[nearChild].hi, query);
+      float farD2 = boxDistance2(nodes[farChild].lo, nodes[farChild].hi, query);
       if (farD2 < nearD2) {
         std::swap(nearChild, farChild);
         std::swap(nearD2, farD2);
@@ -260,12 +273,11 @@ SurfacePoint SurfaceQuery::closest(const Vec3f& query) const {
     if (!found) break;
   }
 
-  const StoredTriangle& tri = triangles[bestTriangle];
   SurfacePoint result;
   result.point = bestPoint.cast<float>();
   result.distance = static_cast<float>(std::sqrt(best2));
-  result.triangle = tri.index;
-  result.normal = orientedNormal(tri.normal, query, result.point, impl_->onSurface);
+  result.triangle = impl_->source[bestTriangle];
+  result.normal = orientedNormal(impl_->normals[bestTriangle], query, result.point, impl_->onSurface);
   return result;
 }
 

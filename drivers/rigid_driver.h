@@ -54,6 +54,8 @@ struct RigidDriverSettings {
 ///
 /// Particle i (id i, 0 <= i < particle_count) is a fixed point of the object: an
 /// area-weighted sample of the surface drawn with `seed`, stored in the object frame.
+/// (Random samples can clump; the farthest-point sampler, when it lands in drivers/, will
+/// spread them more evenly without changing this interface.)
 /// The state is computed in double precision and stored as floats.
 class RigidDriver : public MotionDriver {
  public:

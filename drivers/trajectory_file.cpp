@@ -76,7 +76,10 @@ std::size_t firstDuplicate(std::span<const ParticleId> ids) {
 }
 
 std::string quoted(const std::filesystem::path& path) {
-  return "'" + path.string() + "'";
+  // Built by appending: GCC 12 at -O3 warns falsely (-Wrestrict) on "'" + string.
+  std::string text(1, '\'');
+  text.append(path.string()).push_back('\'');
+  return text;
 }
 
 std::string hex(std::uint32_t v) {

@@ -27,6 +27,13 @@ struct Scratch {
   std::vector<int> touched;
 };
 
+/// A sample reduced to what the per-sensor pass needs.
+struct BinnedSample {
+  std::uint32_t frame;
+  std::int32_t cell;  // linear cell index in its sensor, x fastest
+  Vec3f velocity;
+};
+
 /// Histogram sums of a chunk of sensors: [span][attribute][bin], plus per-span counters.
 struct Accumulator {
   std::vector<double> hist;
@@ -107,7 +114,6 @@ EncodeResult encode(const Recorder& recorder, const SurfaceQuery& surface,
   sig.stats.sensors = sensors.size();
   sig.stats.surface_samples = field.surfaceSamples().size();
   sig.stats.frames = times.size();
-  sig.stats.particles = recorder.distinctParticles();
   sig.stats.begin_time_seconds = times.empty() ? 0.0 : times.front();
 
   // Span k holds the frames with time <= t0 + (k+1)/N (t1 - t0); the last one holds all.
@@ -124,7 +130,9 @@ EncodeResult encode(const Recorder& recorder, const SurfaceQuery& surface,
     sig.spans[k].end_time_seconds = k == spans - 1 ? t1 : boundary;
   }
 
-  // Stable counting sort by sensor: within a sensor, samples stay in time order.
+  // Stable counting sort by sensor into compact records (frame, cell, velocity): within a
+  // sensor, samples stay in time order, and the per-sensor pass below reads contiguous
+  // memory instead of gathering 40-byte samples from all over the store.
   report(progress, "encode", 0.0);
   std::vector<std::uint32_t> offsets(sensors.size() + 1, 0);
   for (const TrajectorySample& s : samples) ++offsets[s.sensor + 1];
@@ -133,11 +141,18 @@ EncodeResult encode(const Recorder& recorder, const SurfaceQuery& surface,
     if (offsets[i + 1] > 0) active.push_back(static_cast<std::int32_t>(i));
     offsets[i + 1] += offsets[i];
   }
-  std::vector<std::uint32_t> order(samples.size());
+  std::vector<BinnedSample> binned(samples.size());
   {
     std::vector<std::uint32_t> cursor(offsets.begin(), offsets.end() - 1);
-    for (std::size_t i = 0; i < samples.size(); ++i) {
-      order[cursor[samples[i].sensor]++] = static_cast<std::uint32_t>(i);
+    for (const TrajectorySample& s : samples) {
+      const Sensor& sensor = sensors[s.sensor];
+      const Vec3f cellSize = sensor.extent() / static_cast<float>(res);
+      Vec3i ijk = ((s.position - sensor.box.min()).cwiseQuotient(cellSize)).cast<int>();
+      // The lookup put the sample in this box; clamping only absorbs float rounding at the
+      // box's upper faces.
+      ijk = ijk.cwiseMax(0).cwiseMin(res - 1);
+      binned[cursor[s.sensor]++] = {s.frame, (ijk.z() * res + ijk.y()) * res + ijk.x(),
+                                    s.velocity};
     }
   }
   if (keepFields) result.fields.resize(active.size());
@@ -162,13 +177,8 @@ EncodeResult encode(const Recorder& recorder, const SurfaceQuery& surface,
     std::uint32_t next = offsets[sensorIndex];
     const std::uint32_t end = offsets[sensorIndex + 1];
     for (int k = 0; k < spans; ++k) {
-      for (; next < end && samples[order[next]].frame < spanEndFrame[k]; ++next) {
-        const TrajectorySample& s = samples[order[next]];
-        Vec3i ijk = ((s.position - sensor.box.min()).cwiseQuotient(cellSize)).cast<int>();
-        // The lookup put the sample in this box; clamping only absorbs float rounding at
-        // the box's upper faces.
-        ijk = ijk.cwiseMax(0).cwiseMin(res - 1);
-        cells.add(cells.index(ijk.x(), ijk.y(), ijk.z()), s.velocity);
+      for (; next < end && binned[next].frame < spanEndFrame[k]; ++next) {
+        cells.add(binned[next].cell, binned[next].velocity);
       }
       acc.samples[k] += next - offsets[sensorIndex];
       if (cells.activeCells().empty()) continue;

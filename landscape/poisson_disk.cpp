@@ -1,6 +1,7 @@
 #include "landscape/poisson_disk.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <limits>
@@ -40,8 +41,8 @@ std::size_t dartCount(const TriangleMesh& mesh, float minDistance, float dartsPe
   const double darts = std::ceil(double(dartsPerSample) * mesh.area() / (c * c));
   if (!(darts <= kMaxDarts)) {
     throw ConfigError("poisson disk: minDistance " + toString(minDistance) + " needs " +
-                      toString(darts) + " candidates for surface area " +
-                      toString(mesh.area()) + " (limit 1e9); use a larger sample distance");
+                      toString(darts) + " candidates for surface area " + toString(mesh.area()) +
+                      " (limit 1e9); use a larger sample distance");
   }
   return static_cast<std::size_t>(std::max(darts, 1.0));
 }
@@ -56,68 +57,70 @@ inline bool tooClose(const Vec3f& a, const Vec3f& b, float c2) {
 /// distance test may call a pair "too close" up to a few ulps beyond c, and the slack
 /// guarantees that such a pair still lies in neighbouring cells, so the hashed variant can
 /// never accept what the brute-force one rejects.
-inline double inverseCellSize(float minDistance) { return 1.0 / (double(minDistance) * 1.00001); }
+inline double inverseCellSize(float minDistance) {
+  return 1.0 / (double(minDistance) * 1.00001);
+}
 
-/// Integer cell of a coordinate. Clamping keeps far-out coordinates in range; it is
-/// monotone, so points within c still land in neighbouring cells.
-inline std::int32_t cellCoord(float x, double invCell) {
-  const double v = std::floor(double(x) * invCell);
-  constexpr double lo = std::numeric_limits<std::int32_t>::min() + 2.0;
-  constexpr double hi = std::numeric_limits<std::int32_t>::max() - 2.0;
-  return static_cast<std::int32_t>(std::clamp(v, lo, hi));
+/// Cell coordinates are clamped to +-2^20 so that three fit one 64-bit key. Clamping is
+/// monotone, so points within c still land in the same or neighbouring cells; far-out
+/// points merely share boundary cells (more distance tests, same answer).
+constexpr std::int32_t kCellLimit = (1 << 20) - 2;
+
+/// Integer cell of a coordinate given in cell units.
+inline std::int32_t cellCoord(double x) {
+  return static_cast<std::int32_t>(
+      std::clamp(std::floor(x), double(-kCellLimit), double(kCellLimit)));
+}
+
+inline std::uint64_t cellKey(std::int32_t x, std::int32_t y, std::int32_t z) {
+  constexpr std::int64_t bias = 1 << 20;
+  return std::uint64_t(x + bias) << 42 | std::uint64_t(y + bias) << 21 | std::uint64_t(z + bias);
 }
 
 /// @brief Open-addressing hash map from a grid cell to the chain of samples inside it.
 ///
-/// Flat slots (no node allocation per cell) with linear probing; chains live in one
-/// `next` array indexed by sample. At most a handful of samples share a cell of edge c.
+/// Flat slots (no node allocation per cell), Fibonacci hashing, linear probing, load
+/// <= 1/2; chains live in one `next` array indexed by sample. At most a handful of samples
+/// share a cell of edge c.
 class CellHash {
  public:
   explicit CellHash(std::size_t expectedCells) { rehash(std::bit_ceil(expectedCells * 2 + 16)); }
 
   /// First sample in the cell, -1 when empty.
-  std::int32_t head(std::int32_t x, std::int32_t y, std::int32_t z) const {
-    std::size_t i = hash(x, y, z) & mask_;
-    while (true) {
+  std::int32_t head(std::uint64_t key) const {
+    for (std::size_t i = slot(key);; i = (i + 1) & mask_) {
       const Slot& s = slots_[i];
-      if (s.head < 0) return -1;
-      if (s.x == x && s.y == y && s.z == z) return s.head;
-      i = (i + 1) & mask_;
+      if (s.head < 0 || s.key == key) return s.head;
     }
   }
-  std::int32_t next(std::int32_t sample) const { return next_[sample]; }
+  std::int32_t next(std::int32_t sample) const { return next_[std::size_t(sample)]; }
 
-  void insert(std::int32_t x, std::int32_t y, std::int32_t z, std::int32_t sample) {
+  void insert(std::uint64_t key, std::int32_t sample) {
     if ((used_ + 1) * 2 > slots_.size()) rehash(slots_.size() * 2);
-    Slot& s = find(x, y, z);
+    Slot& s = find(key);
     if (s.head < 0) {
-      s.x = x, s.y = y, s.z = z;
+      s.key = key;
       ++used_;
     }
     if (next_.size() <= std::size_t(sample)) next_.resize(std::size_t(sample) + 1, -1);
-    next_[sample] = s.head;
+    next_[std::size_t(sample)] = s.head;
     s.head = sample;
   }
 
  private:
   struct Slot {
-    std::int32_t x = 0, y = 0, z = 0;
+    std::uint64_t key = 0;
     std::int32_t head = -1;
   };
 
-  static std::size_t hash(std::int32_t x, std::int32_t y, std::int32_t z) {
-    std::uint64_t h = std::uint64_t(std::uint32_t(x)) * 0x9E3779B97F4A7C15ull;
-    h ^= std::uint64_t(std::uint32_t(y)) * 0xC2B2AE3D27D4EB4Full;
-    h ^= std::uint64_t(std::uint32_t(z)) * 0x165667B19E3779F9ull;
-    return std::size_t(h ^ (h >> 29));
+  std::size_t slot(std::uint64_t key) const {
+    return std::size_t((key * 0x9E3779B97F4A7C15ull) >> shift_);
   }
 
-  Slot& find(std::int32_t x, std::int32_t y, std::int32_t z) {
-    std::size_t i = hash(x, y, z) & mask_;
-    while (true) {
+  Slot& find(std::uint64_t key) {
+    for (std::size_t i = slot(key);; i = (i + 1) & mask_) {
       Slot& s = slots_[i];
-      if (s.head < 0 || (s.x == x && s.y == y && s.z == z)) return s;
-      i = (i + 1) & mask_;
+      if (s.head < 0 || s.key == key) return s;
     }
   }
 
@@ -125,22 +128,24 @@ class CellHash {
     std::vector<Slot> old = std::move(slots_);
     slots_.assign(capacity, Slot{});
     mask_ = capacity - 1;
+    shift_ = 64 - std::countr_zero(capacity);
     for (const Slot& s : old) {
-      if (s.head >= 0) find(s.x, s.y, s.z) = s;
+      if (s.head >= 0) find(s.key) = s;
     }
   }
 
   std::vector<Slot> slots_;
   std::vector<std::int32_t> next_;
   std::size_t mask_ = 0;
+  int shift_ = 64;
   std::size_t used_ = 0;
 };
 
 /// Runs dart throwing with `rejects(candidate)` deciding against the kept samples and
 /// `keep(candidate)` recording an accepted one. Both variants share this candidate stream.
 template <typename Rejects, typename Keep>
-void throwDarts(const TriangleMesh& mesh, std::size_t darts, std::uint64_t seed,
-                Rejects&& rejects, Keep&& keep) {
+void throwDarts(const TriangleMesh& mesh, std::size_t darts, std::uint64_t seed, Rejects&& rejects,
+                Keep&& keep) {
   const AreaSampler sampler(mesh);
   Rng rng(seed);
   for (std::size_t d = 0; d < darts; ++d) {
@@ -165,13 +170,27 @@ std::vector<Vec3f> poissonDiskSamples(const TriangleMesh& mesh, float minDistanc
   detail::CellHash cells(expected);
 
   auto rejects = [&](const Vec3f& p) {
-    const std::int32_t cx = detail::cellCoord(p.x(), invC);
-    const std::int32_t cy = detail::cellCoord(p.y(), invC);
-    const std::int32_t cz = detail::cellCoord(p.z(), invC);
-    for (std::int32_t dz = -1; dz <= 1; ++dz) {
-      for (std::int32_t dy = -1; dy <= 1; ++dy) {
-        for (std::int32_t dx = -1; dx <= 1; ++dx) {
-          for (std::int32_t s = cells.head(cx + dx, cy + dy, cz + dz); s >= 0; s = cells.next(s)) {
+    // Per axis: the cell, and the gap (in cell units) from p to the lower and upper
+    // neighbour cells. A neighbour whose squared gap sum exceeds 1 lies farther than one
+    // cell edge (> c) and cannot hold a too-close sample, which skips ~1/4 of the 27 cells.
+    // The gaps are lower bounds even for clamped cells, so the pruning never misses.
+    std::array<std::int32_t, 3> cell;
+    std::array<std::array<double, 3>, 3> gap2;  // [axis][offset + 1]
+    for (int a = 0; a < 3; ++a) {
+      const double x = double(p[a]) * invC;
+      cell[a] = detail::cellCoord(x);
+      const double below = std::clamp(x - cell[a], 0.0, 1.0);
+      const double above = std::clamp(cell[a] + 1.0 - x, 0.0, 1.0);
+      gap2[a] = {below * below, 0.0, above * above};
+    }
+    // Own cell first, then faces, edges, corners: the nearest samples reject soonest.
+    constexpr std::int32_t order[3] = {0, -1, 1};
+    for (std::int32_t dz : order) {
+      for (std::int32_t dy : order) {
+        for (std::int32_t dx : order) {
+          if (gap2[0][dx + 1] + gap2[1][dy + 1] + gap2[2][dz + 1] > 1.0) continue;
+          const std::uint64_t key = detail::cellKey(cell[0] + dx, cell[1] + dy, cell[2] + dz);
+          for (std::int32_t s = cells.head(key); s >= 0; s = cells.next(s)) {
             if (detail::tooClose(p, kept[std::size_t(s)], c2)) return true;
           }
         }
@@ -180,8 +199,10 @@ std::vector<Vec3f> poissonDiskSamples(const TriangleMesh& mesh, float minDistanc
     return false;
   };
   auto keep = [&](const Vec3f& p) {
-    cells.insert(detail::cellCoord(p.x(), invC), detail::cellCoord(p.y(), invC),
-                 detail::cellCoord(p.z(), invC), std::int32_t(kept.size()));
+    cells.insert(detail::cellKey(detail::cellCoord(double(p.x()) * invC),
+                                 detail::cellCoord(double(p.y()) * invC),
+                                 detail::cellCoord(double(p.z()) * invC)),
+                 std::int32_t(kept.size()));
     kept.push_back(p);
   };
   detail::throwDarts(mesh, darts, seed, rejects, keep);

@@ -13,9 +13,9 @@ namespace il::landscape {
 /// @brief Draws area-weighted candidates (core::AreaSampler, the paper's triangle formula)
 /// and keeps each one farther than `minDistance` from every sample kept so far.
 ///
-/// Neighbour tests go through a spatial hash with cells of edge ~minDistance (27 cells), so the cost
-/// is O(candidates). Candidates tried: dartsPerSample * area / minDistance^2.
-/// Deterministic for a seed. Samples at distance exactly c are rejected (kept ones are > c).
+/// Neighbour tests go through a spatial hash with cells of edge ~minDistance (27 cells), so the
+/// cost is O(candidates). Candidates tried: dartsPerSample * area / minDistance^2. Deterministic
+/// for a seed. Samples at distance exactly c are rejected (kept ones are > c).
 /// @throw ConfigError when minDistance or dartsPerSample is <= 0 or not finite, or when
 ///        more than 1e9 candidates would be needed; DataError when the mesh is unusable
 ///        (no triangles, zero area, bad index, non-finite vertex).

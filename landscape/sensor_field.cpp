@@ -21,9 +21,15 @@ namespace il::landscape {
 
 namespace detail {
 
-/// Unregistered accessor: the tree never changes after build, so the registry a safe
-/// accessor joins (a locked concurrent map insert per construction) buys nothing.
-using ConstAccessor = openvdb::tree::ValueAccessor<const openvdb::Int32Tree, false>;
+/// @brief The accessor every lookup uses: unregistered, caching only the level-2 node.
+///
+/// Unregistered because the tree never changes after build, so the registry a safe
+/// accessor joins (a locked concurrent-map insert per construction) buys nothing. Index
+/// coordinates lie in [0, 2^12)^3, inside the root's single level-2 child, so caching that
+/// node skips the root's map lookup on every call. The default three-level cache measured
+/// 3x slower on scattered points: its hit-or-miss tests at the leaf and level-1 nodes are
+/// unpredictable branches, and particles are only partly coherent.
+using ConstAccessor = openvdb::tree::ValueAccessor1<const openvdb::Int32Tree, false, 2>;
 
 constexpr int kMinDepth = 1;
 constexpr int kMaxDepth = 12;
@@ -104,7 +110,8 @@ class OctreeBuilder {
       : mapping_(mapping), maxDepth_(maxDepth), cells_(std::move(cells)), scratch_(cells_.size()) {
     for (int a = 0; a < 3; ++a) {
       corners_[a].resize(std::size_t(mapping.n) + 1);
-      for (std::int32_t i = 0; i <= mapping.n; ++i) corners_[a][std::size_t(i)] = mapping.corner(i, a);
+      for (std::int32_t i = 0; i <= mapping.n; ++i)
+        corners_[a][std::size_t(i)] = mapping.corner(i, a);
     }
   }
 
@@ -196,7 +203,9 @@ void SensorSettings::validate(const std::string& path) const {
   }
 }
 
-float Sensor::size() const { return std::cbrt(extent().prod()); }
+float Sensor::size() const {
+  return std::cbrt(extent().prod());
+}
 
 struct SensorField::Impl {
   InteractionSpace space;
@@ -217,9 +226,9 @@ SensorField SensorField::build(const TriangleMesh& object, const InteractionSpac
                                const SensorSettings& settings, std::uint64_t seed) {
   settings.validate();
   space.validate();
-  return fromSamples(poissonDiskSamples(object, settings.sample_distance,
-                                        settings.darts_per_sample, seed),
-                     space, settings.max_depth);
+  return fromSamples(
+      poissonDiskSamples(object, settings.sample_distance, settings.darts_per_sample, seed), space,
+      settings.max_depth);
 }
 
 SensorField SensorField::fromSamples(std::vector<Vec3f> samples, const InteractionSpace& space,
@@ -278,11 +287,21 @@ SensorField SensorField::fromSamples(std::vector<Vec3f> samples, const Interacti
   return field;
 }
 
-const std::vector<Sensor>& SensorField::sensors() const { return impl_->sensors; }
-const std::vector<Vec3f>& SensorField::surfaceSamples() const { return impl_->samples; }
-const InteractionSpace& SensorField::space() const { return impl_->space; }
-int SensorField::maxDepth() const { return impl_->maxDepth; }
-std::size_t SensorField::droppedSamples() const { return impl_->droppedSamples; }
+const std::vector<Sensor>& SensorField::sensors() const {
+  return impl_->sensors;
+}
+const std::vector<Vec3f>& SensorField::surfaceSamples() const {
+  return impl_->samples;
+}
+const InteractionSpace& SensorField::space() const {
+  return impl_->space;
+}
+int SensorField::maxDepth() const {
+  return impl_->maxDepth;
+}
+std::size_t SensorField::droppedSamples() const {
+  return impl_->droppedSamples;
+}
 
 Vec3f SensorField::finestCellSize() const {
   return impl_->space.box.sizes() / float(std::int32_t(1) << impl_->maxDepth);
@@ -310,14 +329,18 @@ void SensorField::findAll(std::span<const Vec3f> points, std::span<std::int32_t>
     throw DataError("SensorField::findAll: out has " + detail::toString(out.size()) +
                     " entries for " + detail::toString(points.size()) + " points");
   }
-  const detail::IndexMapping& mapping = impl_->mapping;
   const openvdb::Int32Tree& tree = impl_->grid->constTree();
+  const Vec3f* in = points.data();
+  std::int32_t* result = out.data();
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, points.size(), 4096),
-                    [&](const tbb::blocked_range<std::size_t>& range) {
+                    [&tree, in, result, this](const tbb::blocked_range<std::size_t>& range) {
+                      // A local copy: stores to `result` could otherwise alias the mapping
+                      // and force it to be reloaded for every point.
+                      const detail::IndexMapping mapping = impl_->mapping;
                       detail::ConstAccessor acc(tree);
                       openvdb::Coord ijk;
                       for (std::size_t i = range.begin(); i != range.end(); ++i) {
-                        out[i] = mapping.toIndex(points[i], ijk) ? acc.getValue(ijk) : -1;
+                        result[i] = mapping.toIndex(in[i], ijk) ? acc.getValue(ijk) : -1;
                       }
                     });
 }

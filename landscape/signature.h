@@ -66,7 +66,7 @@ struct SpanHistograms {
 struct SignatureStats {
   std::uint64_t sensors = 0;
   std::uint64_t surface_samples = 0;
-  std::uint64_t particles = 0;  ///< distinct motion particles seen in the space
+  std::uint64_t particles = 0;  ///< distinct motion particles seen in the space (set by the runner)
   std::uint64_t frames = 0;
   double begin_time_seconds = 0.0;
 };

@@ -171,6 +171,7 @@ RunResult runScene(const Scene& scene, const RunOptions& options) {
   sig.seed = seed;
   sig.settings.sample_distance = scene.sensors.sample_distance;
   sig.settings.capture_dt_seconds = scene.capture.dt_seconds;
+  sig.stats.particles = recorder.distinctParticles();
   result.timings.encode = secondsSince(start);
 
   if (!options.output_dir.empty()) {

@@ -137,10 +137,12 @@ TEST_F(SphereField, LeavesHoldAtMostOneSampleExceptAtMaxDepth) {
     EXPECT_EQ(counted[s], sensor.samples);
     if (sensor.level == 0) continue;
     const std::int32_t parentCells = sensor.cells * 2;
-    const Vec3i parentOrigin = sensor.origin.unaryExpr([&](int v) { return v & ~(parentCells - 1); });
+    const Vec3i parentOrigin =
+        sensor.origin.unaryExpr([&](int v) { return v & ~(parentCells - 1); });
     int inParent = 0;
     for (const Vec3i& c : sampleCells) {
-      inParent += ((c - parentOrigin).array() >= 0).all() && ((c - parentOrigin).array() < parentCells).all();
+      inParent += ((c - parentOrigin).array() >= 0).all() &&
+                  ((c - parentOrigin).array() < parentCells).all();
     }
     EXPECT_GT(inParent, 1) << "sensor " << s << " at level " << sensor.level;
   }
@@ -182,7 +184,8 @@ TEST_F(SphereField, SensorsTileSpaceExactly) {
   for (const Vec3f& p : randomPoints(space_.box, 20000, 5, 0.f)) {
     int containing = 0;
     for (const Sensor& s : f.sensors()) {
-      containing += (p.array() >= s.box.min().array()).all() && (p.array() < s.box.max().array()).all();
+      containing +=
+          (p.array() >= s.box.min().array()).all() && (p.array() < s.box.max().array()).all();
     }
     ASSERT_EQ(containing, 1);
   }
@@ -256,8 +259,10 @@ TEST_F(SphereField, CoarseCellsAreTiles) {
   // only the finer cells occupy voxels.
   std::uint64_t fineVoxels = 0, coarseSensors = 0;
   for (const Sensor& s : f.sensors()) {
-    if (s.cells < 8) fineVoxels += std::uint64_t(s.cells) * s.cells * s.cells;
-    else ++coarseSensors;
+    if (s.cells < 8)
+      fineVoxels += std::uint64_t(s.cells) * s.cells * s.cells;
+    else
+      ++coarseSensors;
   }
   EXPECT_GT(coarseSensors, 0u);
   EXPECT_EQ(stats.active_voxels, fineVoxels);
@@ -293,7 +298,8 @@ TEST_F(SphereField, WriteVdbRoundTrip) {
     const Vec3f cell = (p - space_.box.min()).cwiseQuotient(h);
     const Vec3f frac = cell - cell.array().floor().matrix();
     if ((frac.array() < 1e-3f).any() || (frac.array() > 1.f - 1e-3f).any()) continue;
-    const openvdb::Coord ijk = grid->transform().worldToIndexCellCentered(openvdb::Vec3d(p.x(), p.y(), p.z()));
+    const openvdb::Coord ijk =
+        grid->transform().worldToIndexCellCentered(openvdb::Vec3d(p.x(), p.y(), p.z()));
     ASSERT_EQ(acc.getValue(ijk), f.find(p));
     ++checked;
   }

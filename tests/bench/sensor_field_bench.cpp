@@ -4,6 +4,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -79,6 +80,29 @@ void BM_FindAll_Vdb(benchmark::State& state) {
 }
 BENCHMARK(BM_FindAll_Vdb)->Arg(1 << 20)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+/// Same, with points sorted into 1/64-of-U bricks in z-y-x order: the coherent access of a
+/// solver that keeps particles sorted along a space-filling curve.
+void BM_FindAll_Vdb_Coherent(benchmark::State& state) {
+  const Fixture& f = fixture();
+  auto points = randomPointsIn(f.space.box, std::size_t(state.range(0)), 2);
+  const Aabb& u = f.space.box;
+  auto brick = [&](const Vec3f& p) {
+    const Vec3i b = ((p - u.min()).cwiseQuotient(u.sizes()) * 64.f).cast<int>();
+    return (b.z() * 64 + b.y()) * 64 + b.x();
+  };
+  std::sort(points.begin(), points.end(),
+            [&](const Vec3f& a, const Vec3f& b) { return brick(a) < brick(b); });
+  std::vector<std::int32_t> out(points.size());
+  for (auto _ : state) {
+    f.field.findAll(points, out);
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * std::int64_t(points.size()));
+  addFieldCounters(state, f.field);
+}
+BENCHMARK(BM_FindAll_Vdb_Coherent)->Arg(1 << 20)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 /// Single-point VDB lookup on one thread (an accessor per call).
 void BM_Find_Vdb_OneThread(benchmark::State& state) {
   const Fixture& f = fixture();
@@ -123,10 +147,10 @@ BENCHMARK(BM_Build_Hashed)->Unit(benchmark::kMillisecond);
 void BM_Build_BruteForcePoisson(benchmark::State& state) {
   const Fixture& f = fixture();
   for (auto _ : state) {
-    SensorField field = SensorField::fromSamples(
-        poissonDiskSamplesBruteForce(f.torus, f.settings.sample_distance,
-                                     f.settings.darts_per_sample, 1),
-        f.space, f.settings.max_depth);
+    SensorField field =
+        SensorField::fromSamples(poissonDiskSamplesBruteForce(f.torus, f.settings.sample_distance,
+                                                              f.settings.darts_per_sample, 1),
+                                 f.space, f.settings.max_depth);
     benchmark::DoNotOptimize(field.sensors().data());
   }
   state.SetItemsProcessed(state.iterations() * std::int64_t(f.torus.triangleCount()));
@@ -138,8 +162,8 @@ BENCHMARK(BM_Build_BruteForcePoisson)->Unit(benchmark::kMillisecond);
 void BM_Poisson_Hashed(benchmark::State& state) {
   const Fixture& f = fixture();
   for (auto _ : state) {
-    auto samples = poissonDiskSamples(f.torus, f.settings.sample_distance,
-                                      f.settings.darts_per_sample, 1);
+    auto samples =
+        poissonDiskSamples(f.torus, f.settings.sample_distance, f.settings.darts_per_sample, 1);
     benchmark::DoNotOptimize(samples.data());
   }
   addFieldCounters(state, f.field);
