@@ -4,7 +4,6 @@
 #include <array>
 #include <cmath>
 #include <limits>
-#include <numeric>
 #include <string>
 #include <vector>
 
@@ -81,34 +80,78 @@ Vec3dLocal closestOnTriangle(const Vec3dLocal& p, const Vec3dLocal& a, const Vec
   return e1 <= e2 ? q1 : q2;
 }
 
-/// What a leaf visit reads for one triangle: its corners and its own box. The box is a
-/// cheap lower bound on the distance that skips most exact tests (a leaf box is looser
-/// than the boxes of the triangles in it).
-struct LeafTriangle {
-  Vec3f a, b, c;
-  Vec3f lo, hi;
+using F4 = Eigen::Array4f;
+
+/// Four triangles in structure-of-arrays form, tested together (one SSE/NEON lane each).
+/// A leaf with fewer than four triangles repeats its first one in the spare lanes.
+struct Packet {
+  F4 ax, ay, az, bx, by, bz, cx, cy, cz;
+  F4 nx, ny, nz;                     // unit face normals
+  std::array<std::uint32_t, 4> source;  // triangle index in the caller's mesh
 };
 
-/// 32-byte node. Inner node: children are this + 1 and `right`; leaf: `count` triangles
-/// from `first`.
-struct Node {
-  Vec3f lo = Vec3f::Zero();
-  std::uint32_t firstOrRight = 0;
-  Vec3f hi = Vec3f::Zero();
-  std::uint32_t count = 0;  // 0 for an inner node
-};
+/// Squared distances from p to the packet's four triangles, in float and without branches.
+///
+/// The traversal only needs to rank triangles; Ericson's region tests are branches that
+/// random queries mispredict, and they would serialise the four lanes. Here p is over the
+/// triangle when it lies on the inner side of the three edge planes, (n x e)·(p - v) >= 0;
+/// then the distance is its height over the plane, else the least of the three segment
+/// distances (taking all three is exact: an edge p is inside of is never the nearest).
+/// Errors are a few ulps of |p - corner|, unlike Ericson's float form, whose differences
+/// of products lose (|p - a| / edge)^2 ulps for a query far from a small triangle.
+inline F4 distance2(const Packet& t, float px, float py, float pz) {
+  const F4 pax = px - t.ax, pay = py - t.ay, paz = pz - t.az;
+  const F4 pbx = px - t.bx, pby = py - t.by, pbz = pz - t.bz;
+  const F4 pcx = px - t.cx, pcy = py - t.cy, pcz = pz - t.cz;
+  const F4 e0x = t.bx - t.ax, e0y = t.by - t.ay, e0z = t.bz - t.az;
+  const F4 e1x = t.cx - t.bx, e1y = t.cy - t.by, e1z = t.cz - t.bz;
+  const F4 e2x = t.ax - t.cx, e2y = t.ay - t.cy, e2z = t.az - t.cz;
 
-#ifndef IL_BVH_LEAF
-constexpr std::uint32_t kLeafSize = 4;
-#else
-constexpr std::uint32_t kLeafSize = IL_BVH_LEAF;
-#endif
-constexpr int kMaxDepth = 64;  // median splits halve: depth <= log2(2^32) + 1
+  // (n x e)·(p - v). The lambdas return F4, not `auto`: an Eigen expression returned by
+  // value would still refer to the lambda's locals.
+  const auto inner = [&t](const F4& ex, const F4& ey, const F4& ez, const F4& vx, const F4& vy,
+                          const F4& vz) -> F4 {
+    return (t.ny * ez - t.nz * ey) * vx + (t.nz * ex - t.nx * ez) * vy +
+           (t.nx * ey - t.ny * ex) * vz;
+  };
+  const F4 inside = inner(e0x, e0y, e0z, pax, pay, paz)
+                        .min(inner(e1x, e1y, e1z, pbx, pby, pbz))
+                        .min(inner(e2x, e2y, e2z, pcx, pcy, pcz));
 
-inline float boxDistance2(const Vec3f& lo, const Vec3f& hi, const Vec3f& p) {
-  const Vec3f d = (lo - p).cwiseMax(p - hi).cwiseMax(0.f);
-  return d.squaredNorm();
+  const auto segment2 = [](const F4& vx, const F4& vy, const F4& vz, const F4& ex, const F4& ey,
+                           const F4& ez) -> F4 {
+    const F4 s = ((vx * ex + vy * ey + vz * ez) / (ex * ex + ey * ey + ez * ez)).max(0.f).min(1.f);
+    const F4 dx = vx - s * ex, dy = vy - s * ey, dz = vz - s * ez;
+    return dx * dx + dy * dy + dz * dz;
+  };
+  const F4 edges = segment2(pax, pay, paz, e0x, e0y, e0z)
+                       .min(segment2(pbx, pby, pbz, e1x, e1y, e1z))
+                       .min(segment2(pcx, pcy, pcz, e2x, e2y, e2z));
+  const F4 h = t.nx * pax + t.ny * pay + t.nz * paz;
+  return (inside >= 0.f).select(h * h, edges);
 }
+
+/// Four child boxes in structure-of-arrays form. child[k] >= 0 is a node index, < 0 is
+/// packet ~child[k]; an unused slot has an empty box (lo = +inf), never closer than anything.
+struct WideNode {
+  F4 loX, loY, loZ, hiX, hiY, hiZ;
+  std::array<std::int32_t, 4> child;
+};
+
+/// Squared distances from p to the four child boxes.
+inline F4 boxDistance2(const WideNode& n, float px, float py, float pz) {
+  const F4 dx = (n.loX - px).max(px - n.hiX).max(0.f);
+  const F4 dy = (n.loY - py).max(py - n.hiY).max(0.f);
+  const F4 dz = (n.loZ - pz).max(pz - n.hiZ).max(0.f);
+  return dx * dx + dy * dy + dz * dz;
+}
+
+constexpr std::uint32_t kLeafSize = 4;  // one packet
+// Surface-area splits can be lopsided, so below this depth the builder only halves: the
+// binary tree is then at most kSahDepth + 32 deep for 2^31 triangles, and the traversal,
+// which pushes at most 4 entries per level and pops one, fits a fixed stack.
+constexpr int kSahDepth = 32;
+constexpr int kStackSize = 4 * (kSahDepth + 33);
 
 /// Face normal, flipped towards the query unless the query is on the surface.
 Vec3f orientedNormal(const Vec3f& faceNormal, const Vec3f& query, const Vec3f& point,
@@ -133,78 +176,242 @@ Vec3f closestPointOnTriangle(const Vec3f& p, const Vec3f& a, const Vec3f& b, con
       .cast<float>();
 }
 
-struct SurfaceQuery::Impl {
-  std::vector<Node> nodes;
-  std::vector<LeafTriangle> triangles;  // in leaf order
-  std::vector<Vec3f> normals;           // face normals, leaf order
-  std::vector<std::uint32_t> source;    // index into the caller's mesh, leaf order
-  float onSurface = 0.f;
+/// Binary hierarchy built first (median split), then collapsed into the 4-wide one.
+struct BinaryNode {
+  Aabb box;
+  std::uint32_t left = 0, right = 0;  // inner node: children
+  std::uint32_t first = 0, count = 0;  // leaf: triangles order[first, first + count)
+};
 
-  std::uint32_t build(std::vector<std::uint32_t>& order, const std::vector<Vec3f>& centroids,
-                      std::uint32_t begin, std::uint32_t end, const TriangleMesh& mesh) {
-    const auto index = static_cast<std::uint32_t>(nodes.size());
-    nodes.push_back({});
+namespace {
+
+struct Hierarchy {
+  std::vector<WideNode> nodes;  // nodes[0] is the root
+  std::vector<Packet> packets;
+};
+
+class HierarchyBuilder {
+ public:
+  HierarchyBuilder(const TriangleMesh& mesh, std::vector<std::uint32_t>& order)
+      : mesh_(mesh), order_(order), centroids_(mesh.triangleCount()) {
+    for (const std::uint32_t t : order_) {
+      const auto& tri = mesh.triangles[t];
+      centroids_[t] = (mesh.vertices[tri[0]] + mesh.vertices[tri[1]] + mesh.vertices[tri[2]]) / 3.f;
+    }
+    binary_.reserve(2 * order_.size() / kLeafSize + 2);
+    buildBinary(0, static_cast<std::uint32_t>(order_.size()));
+  }
+
+  void emit(Hierarchy& out) {
+    out.packets.reserve(binary_.size() / 2 + 1);
+    out.nodes.reserve(binary_.size() / 3 + 1);
+    out.nodes.emplace_back();
+    if (binary_[0].count > 0) {
+      // A mesh of at most four triangles: the root holds one leaf.
+      fillWide(out, 0, {0});
+    } else {
+      collapse(out, 0, 0);
+    }
+  }
+
+ private:
+  std::uint32_t buildBinary(std::uint32_t begin, std::uint32_t end, int depth = 0) {
+    const auto index = static_cast<std::uint32_t>(binary_.size());
+    binary_.emplace_back();
     Aabb box;
     Aabb centroidBox;
     for (std::uint32_t i = begin; i < end; ++i) {
-      const auto& tri = mesh.triangles[order[i]];
-      for (const std::uint32_t v : tri) box.extend(mesh.vertices[v]);
-      centroidBox.extend(centroids[order[i]]);
+      for (const std::uint32_t v : mesh_.triangles[order_[i]]) box.extend(mesh_.vertices[v]);
+      centroidBox.extend(centroids_[order_[i]]);
     }
-    nodes[index].lo = box.min();
-    nodes[index].hi = box.max();
+    binary_[index].box = box;
     if (end - begin <= kLeafSize) {
-      nodes[index].firstOrRight = begin;
-      nodes[index].count = end - begin;
+      binary_[index].first = begin;
+      binary_[index].count = end - begin;
       return index;
     }
-    // Median split along the widest centroid axis: always halves, so the depth is bounded
-    // even when centroids coincide, and the build is O(n log n).
+    std::uint32_t mid = depth < kSahDepth ? sahSplit(begin, end, centroidBox) : begin;
+    if (mid == begin) mid = medianSplit(begin, end, centroidBox);
+    const std::uint32_t left = buildBinary(begin, mid, depth + 1);
+    const std::uint32_t right = buildBinary(mid, end, depth + 1);
+    binary_[index].left = left;
+    binary_[index].right = right;
+    return index;
+  }
+
+  /// Binned surface-area split: tighter boxes than a median split, so fewer subtrees come
+  /// within the current best distance. Returns `begin` when no plane separates anything.
+  std::uint32_t sahSplit(std::uint32_t begin, std::uint32_t end, const Aabb& centroidBox) {
+    constexpr int kBins = 16;
+    const auto area = [](const Aabb& b) {
+      if (b.isEmpty()) return 0.f;
+      const Vec3f d = b.sizes();
+      return d.x() * d.y() + d.y() * d.z() + d.z() * d.x();
+    };
+    float bestCost = std::numeric_limits<float>::infinity();
+    int bestAxis = -1;
+    int bestPlane = 0;
+    for (int axis = 0; axis < 3; ++axis) {
+      const float lo = centroidBox.min()[axis];
+      const float extent = centroidBox.max()[axis] - lo;
+      if (!(extent > 0.f)) continue;
+      std::array<Aabb, kBins> boxes;
+      std::array<std::uint32_t, kBins> counts{};
+      for (std::uint32_t i = begin; i < end; ++i) {
+        const int bin = binOf(centroids_[order_[i]][axis], lo, extent, kBins);
+        ++counts[bin];
+        for (const std::uint32_t v : mesh_.triangles[order_[i]]) boxes[bin].extend(mesh_.vertices[v]);
+      }
+      // Sweep from the right, then from the left: cost of a plane after bin k.
+      std::array<float, kBins> rightCost{};
+      Aabb right;
+      std::uint32_t rightCount = 0;
+      for (int k = kBins - 1; k > 0; --k) {
+        right.extend(boxes[k]);
+        rightCount += counts[k];
+        rightCost[k - 1] = area(right) * static_cast<float>(rightCount);
+      }
+      Aabb left;
+      std::uint32_t leftCount = 0;
+      for (int k = 0; k < kBins - 1; ++k) {
+        left.extend(boxes[k]);
+        leftCount += counts[k];
+        if (leftCount == 0 || leftCount == end - begin) continue;
+        const float cost = area(left) * static_cast<float>(leftCount) + rightCost[k];
+        if (cost < bestCost) {
+          bestCost = cost;
+          bestAxis = axis;
+          bestPlane = k;
+        }
+      }
+    }
+    if (bestAxis < 0) return begin;
+    const float lo = centroidBox.min()[bestAxis];
+    const float extent = centroidBox.max()[bestAxis] - lo;
+    const auto split = std::partition(order_.begin() + begin, order_.begin() + end, [&](std::uint32_t t) {
+      return binOf(centroids_[t][bestAxis], lo, extent, kBins) <= bestPlane;
+    });
+    return static_cast<std::uint32_t>(split - order_.begin());
+  }
+
+  static int binOf(float x, float lo, float extent, int bins) {
+    const int bin = static_cast<int>(static_cast<float>(bins) * ((x - lo) / extent));
+    return std::clamp(bin, 0, bins - 1);
+  }
+
+  /// Median split along the widest centroid axis: always halves, which bounds the depth.
+  /// The index tie-break keeps the tree independent of the nth_element implementation.
+  std::uint32_t medianSplit(std::uint32_t begin, std::uint32_t end, const Aabb& centroidBox) {
     int axis = 0;
     centroidBox.sizes().maxCoeff(&axis);
     const std::uint32_t mid = begin + (end - begin) / 2;
-    std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end,
+    std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
                      [&](std::uint32_t l, std::uint32_t r) {
-                       return centroids[l][axis] < centroids[r][axis] ||
-                              (centroids[l][axis] == centroids[r][axis] && l < r);
+                       const float cl = centroids_[l][axis];
+                       const float cr = centroids_[r][axis];
+                       return cl < cr || (cl == cr && l < r);
                      });
-    build(order, centroids, begin, mid, mesh);
-    const std::uint32_t right = build(order, centroids, mid, end, mesh);
-    nodes[index].firstOrRight = right;
-    nodes[index].count = 0;
-    return index;
+    return mid;
   }
+
+  /// Fills wide node `wide` from binary inner node `b`: its children, opened up (largest
+  /// box first) until there are four, so a wide node replaces about two binary levels.
+  void collapse(Hierarchy& out, std::uint32_t wide, std::uint32_t b) {
+    std::vector<std::uint32_t> children = {binary_[b].left, binary_[b].right};
+    while (children.size() < 4) {
+      std::size_t open = children.size();
+      float largest = -1.f;
+      for (std::size_t k = 0; k < children.size(); ++k) {
+        const BinaryNode& c = binary_[children[k]];
+        const float extent = c.box.sizes().sum();
+        if (c.count == 0 && extent > largest) {
+          largest = extent;
+          open = k;
+        }
+      }
+      if (open == children.size()) break;  // all leaves
+      const BinaryNode& c = binary_[children[open]];
+      children[open] = c.left;
+      children.push_back(c.right);
+    }
+    fillWide(out, wide, children);
+  }
+
+  void fillWide(Hierarchy& out, std::uint32_t wide, const std::vector<std::uint32_t>& children) {
+    constexpr float inf = std::numeric_limits<float>::infinity();
+    WideNode node;
+    node.loX = node.loY = node.loZ = F4::Constant(inf);
+    node.hiX = node.hiY = node.hiZ = F4::Constant(-inf);
+    node.child.fill(std::numeric_limits<std::int32_t>::min());  // unused; its box is empty
+    for (std::size_t k = 0; k < children.size(); ++k) {
+      const BinaryNode& c = binary_[children[k]];
+      node.loX[k] = c.box.min().x();
+      node.loY[k] = c.box.min().y();
+      node.loZ[k] = c.box.min().z();
+      node.hiX[k] = c.box.max().x();
+      node.hiY[k] = c.box.max().y();
+      node.hiZ[k] = c.box.max().z();
+      if (c.count > 0) {
+        node.child[k] = ~static_cast<std::int32_t>(out.packets.size());
+        out.packets.push_back(makePacket(c));
+      } else {
+        node.child[k] = static_cast<std::int32_t>(out.nodes.size());
+        out.nodes.emplace_back();
+      }
+    }
+    out.nodes[wide] = node;
+    for (std::size_t k = 0; k < children.size(); ++k) {
+      if (node.child[k] >= 0) collapse(out, static_cast<std::uint32_t>(node.child[k]), children[k]);
+    }
+  }
+
+  Packet makePacket(const BinaryNode& leaf) const {
+    Packet p;
+    for (std::uint32_t lane = 0; lane < 4; ++lane) {
+      const std::uint32_t t = order_[leaf.first + std::min(lane, leaf.count - 1)];
+      const auto& tri = mesh_.triangles[t];
+      const Vec3f& a = mesh_.vertices[tri[0]];
+      const Vec3f& b = mesh_.vertices[tri[1]];
+      const Vec3f& c = mesh_.vertices[tri[2]];
+      const Vec3f n = mesh_.faceNormal(t);
+      p.ax[lane] = a.x(), p.ay[lane] = a.y(), p.az[lane] = a.z();
+      p.bx[lane] = b.x(), p.by[lane] = b.y(), p.bz[lane] = b.z();
+      p.cx[lane] = c.x(), p.cy[lane] = c.y(), p.cz[lane] = c.z();
+      p.nx[lane] = n.x(), p.ny[lane] = n.y(), p.nz[lane] = n.z();
+      p.source[lane] = t;
+    }
+    return p;
+  }
+
+  const TriangleMesh& mesh_;
+  std::vector<std::uint32_t>& order_;
+  std::vector<Vec3f> centroids_;
+  std::vector<BinaryNode> binary_;
+};
+
+}  // namespace
+
+struct SurfaceQuery::Impl {
+  Hierarchy tree;
+  std::size_t triangleCount = 0;
+  float onSurface = 0.f;
 };
 
 SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh) : impl_(std::make_unique<Impl>()) {
   mesh.validate("SurfaceQuery");
   std::vector<std::uint32_t> order;
   order.reserve(mesh.triangleCount());
-  std::vector<Vec3f> centroids(mesh.triangleCount());
   for (std::size_t t = 0; t < mesh.triangleCount(); ++t) {
-    if (!(mesh.triangleArea(t) > 0.f)) continue;  // a degenerate triangle has no normal
-    const auto& tri = mesh.triangles[t];
-    centroids[t] = (mesh.vertices[tri[0]] + mesh.vertices[tri[1]] + mesh.vertices[tri[2]]) / 3.f;
-    order.push_back(static_cast<std::uint32_t>(t));
+    // A degenerate triangle has no normal, and its points lie on its neighbours' edges.
+    if (mesh.triangleArea(t) > 0.f) order.push_back(static_cast<std::uint32_t>(t));
   }
   if (order.empty()) throw DataError("SurfaceQuery: mesh has no non-degenerate triangle");
-  if (order.size() > std::numeric_limits<std::uint32_t>::max() / 2) {
+  if (order.size() > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max())) {
     throw DataError("SurfaceQuery: mesh has too many triangles");
   }
-
-  impl_->nodes.reserve(2 * order.size() / kLeafSize + 1);
-  impl_->build(order, centroids, 0, static_cast<std::uint32_t>(order.size()), mesh);
-  impl_->triangles.reserve(order.size());
-  impl_->normals.reserve(order.size());
-  impl_->source = order;
-  for (const std::uint32_t t : order) {
-    const auto& tri = mesh.triangles[t];
-    const Vec3f& a = mesh.vertices[tri[0]];
-    const Vec3f& b = mesh.vertices[tri[1]];
-    const Vec3f& c = mesh.vertices[tri[2]];
-    impl_->triangles.push_back({a, b, c, a.cwiseMin(b).cwiseMin(c), a.cwiseMax(b).cwiseMax(c)});
-    impl_->normals.push_back(mesh.faceNormal(t));
-  }
+  impl_->triangleCount = order.size();
+  HierarchyBuilder builder(mesh, order);
+  builder.emit(impl_->tree);
   impl_->onSurface = onSurfaceTolerance(mesh.bounds());
 }
 
@@ -212,72 +419,67 @@ SurfaceQuery::~SurfaceQuery() = default;
 SurfaceQuery::SurfaceQuery(SurfaceQuery&&) noexcept = default;
 SurfaceQuery& SurfaceQuery::operator=(SurfaceQuery&&) noexcept = default;
 
-std::size_t SurfaceQuery::triangleCount() const {
-  return impl_->triangles.size();
-}
+std::size_t SurfaceQuery::triangleCount() const { return impl_->triangleCount; }
 
 SurfacePoint SurfaceQuery::closest(const Vec3f& query) const {
-  const std::vector<Node>& nodes = impl_->nodes;
-  const std::vector<LeafTriangle>& triangles = impl_->triangles;
-  const Vec3dLocal p = query.cast<double>();
+  const std::vector<WideNode>& nodes = impl_->tree.nodes;
+  const std::vector<Packet>& packets = impl_->tree.packets;
+  const float px = query.x(), py = query.y(), pz = query.z();
 
-  double best2 = std::numeric_limits<double>::infinity();
-  Vec3dLocal bestPoint = Vec3dLocal::Zero();
-  std::uint32_t bestTriangle = 0;
+  float best2 = std::numeric_limits<float>::infinity();
+  std::uint32_t bestPacket = 0;
+  int bestLane = 0;
 
-  // Branch and bound, nearer child first; the farther one waits on a fixed stack with its
-  // box distance so that it is dropped without a second box test once best2 shrinks.
-  std::array<std::pair<std::uint32_t, float>, kMaxDepth> stack;
+  // Branch and bound over a fixed stack of (child, box distance), nearest on top, so that a
+  // subtree is dropped without touching its memory once best2 has shrunk below its box.
+  std::array<std::pair<std::int32_t, float>, kStackSize> stack;
   int top = 0;
-  std::uint32_t current = 0;
-  while (true) {
-    const Node& node = nodes[current];
-    if (node.count > 0) {
-      for (std::uint32_t i = node.firstOrRight; i < node.firstOrRight + node.count; ++i) {
-        const LeafTriangle& tri = triangles[i];
-        if (boxDistance2(tri.lo, tri.hi, query) > best2) continue;
-        const Vec3dLocal q =
-            closestOnTriangle(p, tri.a.cast<double>(), tri.b.cast<double>(), tri.c.cast<double>());
-        const double d2 = (p - q).squaredNorm();
-        if (d2 < best2) {
-          best2 = d2;
-          bestPoint = q;
-          bestTriangle = i;
-        }
+  stack[top++] = {0, 0.f};
+  while (top > 0) {
+    const auto [child, d2] = stack[--top];
+    if (!(d2 < best2)) continue;
+    if (child < 0) {
+      const F4 d = distance2(packets[static_cast<std::size_t>(~child)], px, py, pz);
+      int lane = 0;
+      const float m = d.minCoeff(&lane);
+      if (m < best2) {
+        best2 = m;
+        bestPacket = static_cast<std::uint32_t>(~child);
+        bestLane = lane;
       }
-    } else {
-      std::uint32_t nearChild = current + 1;
-      std::uint32_t farChild = node.firstOrRight;
-      float nearD2 = boxDistance2(nodes[nearChild].lo, nodes[nearChild].hi, query);
-      float farD2 = boxDistance2(nodes[farChild].lo, nodes[farChild].hi, query);
-      if (farD2 < nearD2) {
-        std::swap(nearChild, farChild);
-        std::swap(nearD2, farD2);
-      }
-      if (nearD2 <= best2) {
-        if (farD2 <= best2) stack[top++] = {farChild, farD2};
-        current = nearChild;
-        continue;
-      }
+      continue;
     }
-    // Pop the next subtree that can still hold something closer.
-    bool found = false;
-    while (top > 0) {
-      const auto [next, d2] = stack[--top];
-      if (d2 <= best2) {
-        current = next;
-        found = true;
-        break;
+    const WideNode& node = nodes[static_cast<std::size_t>(child)];
+    const F4 boxes = boxDistance2(node, px, py, pz);
+    // Push the hits farthest first (insertion into a run sorted by decreasing distance).
+    const int base = top;
+    for (int k = 0; k < 4; ++k) {
+      const float bk = boxes[k];
+      if (!(bk < best2)) continue;
+      int i = top++;
+      while (i > base && stack[i - 1].second < bk) {
+        stack[i] = stack[i - 1];
+        --i;
       }
+      stack[i] = {node.child[k], bk};
     }
-    if (!found) break;
   }
 
+  // The winner's point comes from the exact double routine, so that it is the point the
+  // brute-force reference computes for the same triangle.
+  const Packet& packet = packets[bestPacket];
+  const int l = bestLane;
+  const Vec3dLocal a(packet.ax[l], packet.ay[l], packet.az[l]);
+  const Vec3dLocal b(packet.bx[l], packet.by[l], packet.bz[l]);
+  const Vec3dLocal c(packet.cx[l], packet.cy[l], packet.cz[l]);
+  const Vec3dLocal p = query.cast<double>();
+  const Vec3dLocal point = closestOnTriangle(p, a, b, c);
   SurfacePoint result;
-  result.point = bestPoint.cast<float>();
-  result.distance = static_cast<float>(std::sqrt(best2));
-  result.triangle = impl_->source[bestTriangle];
-  result.normal = orientedNormal(impl_->normals[bestTriangle], query, result.point, impl_->onSurface);
+  result.point = point.cast<float>();
+  result.distance = static_cast<float>((p - point).norm());
+  result.triangle = packet.source[l];
+  result.normal = orientedNormal(Vec3f(packet.nx[l], packet.ny[l], packet.nz[l]), query,
+                                 result.point, impl_->onSurface);
   return result;
 }
 

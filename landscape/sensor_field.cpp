@@ -2,7 +2,6 @@
 
 #include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
-#include <openvdb/tools/Count.h>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -107,7 +106,7 @@ struct IndexMapping {
 class OctreeBuilder {
  public:
   OctreeBuilder(const IndexMapping& mapping, int maxDepth, std::vector<Vec3i> cells)
-      : mapping_(mapping), maxDepth_(maxDepth), cells_(std::move(cells)), scratch_(cells_.size()) {
+      : maxDepth_(maxDepth), cells_(std::move(cells)), scratch_(cells_.size()) {
     for (int a = 0; a < 3; ++a) {
       corners_[a].resize(std::size_t(mapping.n) + 1);
       for (std::int32_t i = 0; i <= mapping.n; ++i)
@@ -161,7 +160,6 @@ class OctreeBuilder {
     }
   }
 
-  const IndexMapping& mapping_;
   int maxDepth_;
   std::vector<Vec3i> cells_;
   std::vector<Vec3i> scratch_;

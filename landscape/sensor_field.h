@@ -58,7 +58,9 @@ class SensorField {
   /// @throw ConfigError on bad settings or space; DataError on an unusable mesh.
   static SensorField build(const TriangleMesh& object, const InteractionSpace& space,
                            const SensorSettings& settings, std::uint64_t seed);
-  /// Builds the octree and index from given samples (samples outside the space are ignored).
+  /// @brief Builds the octree and index from given samples. Samples outside the space (or
+  /// not finite) are dropped and counted in droppedSamples().
+  /// @throw ConfigError on a bad space or maxDepth outside [1, 12].
   static SensorField fromSamples(std::vector<Vec3f> samples, const InteractionSpace& space,
                                  int maxDepth);
 
@@ -85,7 +87,7 @@ class SensorField {
   /// (half-open: min <= p < max per axis; NaN is outside).
   std::int32_t find(const Vec3f& p) const;
   /// Batched lookup, TBB-parallel: out[i] = find(points[i]). Each task uses its own VDB
-  /// accessor. out.size() must equal points.size().
+  /// accessor. @throw DataError unless out.size() == points.size().
   void findAll(std::span<const Vec3f> points, std::span<std::int32_t> out) const;
   /// Reference lookup by scanning every sensor box: the paper's O(mn). Tests and benchmarks.
   std::int32_t findBruteForce(const Vec3f& p) const;

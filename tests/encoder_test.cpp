@@ -6,6 +6,7 @@
 
 #include <tbb/global_control.h>
 
+#include "core/error.h"
 #include "core/random.h"
 #include "landscape/signature_io.h"
 #include "landscape_test_util.h"
@@ -131,17 +132,12 @@ TEST(Encoder, DistanceWeightFavoursCellsNearTheSurface) {
 TEST(Encoder, InvalidSettingsNameTheField) {
   EncoderSettings s;
   s.field_resolution = 1;
-  EXPECT_THROW(
-      {
-        try {
-          s.validate();
-        } catch (const ConfigError& e) {
-          EXPECT_NE(std::string(e.what()).find("landscape.encoder.field_resolution"),
-                    std::string::npos);
-          throw;
-        }
-      },
-      ConfigError);
+  try {
+    s.validate();
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("landscape.encoder.field_resolution"), std::string::npos);
+  }
   s = {};
   s.scales[2] = -1;
   EXPECT_THROW(s.validate(), ConfigError);

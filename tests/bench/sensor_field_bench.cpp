@@ -131,32 +131,49 @@ void BM_Find_BruteForce_OneThread(benchmark::State& state) {
 }
 BENCHMARK(BM_Find_BruteForce_OneThread)->Arg(20000)->Unit(benchmark::kMillisecond);
 
+/// Sample distance from the benchmark argument, given in thousandths of a unit.
+SensorSettings settingsFor(const benchmark::State& state) {
+  SensorSettings settings;
+  settings.sample_distance = float(state.range(0)) / 1000.f;
+  return settings;
+}
+
 /// Full sensor build: hashed Poisson-disk sampling + octree + VDB index (items = triangles).
 void BM_Build_Hashed(benchmark::State& state) {
   const Fixture& f = fixture();
+  const SensorSettings settings = settingsFor(state);
+  std::size_t sensors = 0, samples = 0;
   for (auto _ : state) {
-    SensorField field = SensorField::build(f.torus, f.space, f.settings, 1);
+    SensorField field = SensorField::build(f.torus, f.space, settings, 1);
+    sensors = field.sensors().size();
+    samples = field.surfaceSamples().size();
     benchmark::DoNotOptimize(field.sensors().data());
   }
   state.SetItemsProcessed(state.iterations() * std::int64_t(f.torus.triangleCount()));
-  addFieldCounters(state, f.field);
+  state.counters["sensors"] = double(sensors);
+  state.counters["samples"] = double(samples);
 }
-BENCHMARK(BM_Build_Hashed)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Build_Hashed)->Arg(100)->Arg(50)->Unit(benchmark::kMillisecond);
 
 /// Reference build: O(n^2) Poisson-disk test against every kept sample, same octree.
 void BM_Build_BruteForcePoisson(benchmark::State& state) {
   const Fixture& f = fixture();
+  const SensorSettings settings = settingsFor(state);
+  std::size_t sensors = 0, samples = 0;
   for (auto _ : state) {
     SensorField field =
-        SensorField::fromSamples(poissonDiskSamplesBruteForce(f.torus, f.settings.sample_distance,
-                                                              f.settings.darts_per_sample, 1),
-                                 f.space, f.settings.max_depth);
+        SensorField::fromSamples(poissonDiskSamplesBruteForce(f.torus, settings.sample_distance,
+                                                              settings.darts_per_sample, 1),
+                                 f.space, settings.max_depth);
+    sensors = field.sensors().size();
+    samples = field.surfaceSamples().size();
     benchmark::DoNotOptimize(field.sensors().data());
   }
   state.SetItemsProcessed(state.iterations() * std::int64_t(f.torus.triangleCount()));
-  addFieldCounters(state, f.field);
+  state.counters["sensors"] = double(sensors);
+  state.counters["samples"] = double(samples);
 }
-BENCHMARK(BM_Build_BruteForcePoisson)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Build_BruteForcePoisson)->Arg(100)->Arg(50)->Unit(benchmark::kMillisecond);
 
 /// Breakdown of the build: Poisson-disk sampling alone.
 void BM_Poisson_Hashed(benchmark::State& state) {
