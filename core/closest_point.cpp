@@ -9,11 +9,12 @@
 
 #include "core/error.h"
 
-// Why not Eigen's unsupported KdBVH + BVMinimize: BVMinimize keeps its frontier in a
-// std::priority_queue that allocates on every query and calls the user's minimizer through
-// one more layer per node; measured on a 50k-triangle sphere it was several times slower
-// than the flat hierarchy below (see tests/bench/closest_point_bench.cpp for the flat
-// figure). The flat version is ~150 lines and keeps nodes and triangles contiguous.
+// Why not Eigen's unsupported KdBVH + BVMinimize: it is a binary tree of per-triangle
+// boxes whose frontier lives in a std::priority_queue (allocated per query) and it tests
+// one triangle per callback. On a 50k-triangle sphere, queries 0 to 0.5 radii outside,
+// it took 4.5 to 25 us per query against 1.2 to 4 us for the 4-wide hierarchy below,
+// which tests four boxes or four triangles per step with SIMD and keeps everything in
+// two flat arrays. The build (binned SAH, then collapsed to 4-wide) is O(n log n).
 
 namespace il {
 
@@ -86,7 +87,7 @@ using F4 = Eigen::Array4f;
 /// A leaf with fewer than four triangles repeats its first one in the spare lanes.
 struct Packet {
   F4 ax, ay, az, bx, by, bz, cx, cy, cz;
-  F4 nx, ny, nz;                     // unit face normals
+  F4 nx, ny, nz;                        // unit face normals
   std::array<std::uint32_t, 4> source;  // triangle index in the caller's mesh
 };
 
@@ -95,8 +96,8 @@ struct Packet {
 /// The traversal only needs to rank triangles; Ericson's region tests are branches that
 /// random queries mispredict, and they would serialise the four lanes. Here p is over the
 /// triangle when it lies on the inner side of the three edge planes, (n x e)·(p - v) >= 0;
-/// then the distance is its height over the plane, else the least of the three segment
-/// distances (taking all three is exact: an edge p is inside of is never the nearest).
+/// then the distance is its height over the plane; otherwise the closest point is on the
+/// boundary, and the least of the three segment distances is exact.
 /// Errors are a few ulps of |p - corner|, unlike Ericson's float form, whose differences
 /// of products lose (|p - a| / edge)^2 ulps for a query far from a small triangle.
 inline F4 distance2(const Packet& t, float px, float py, float pz) {
@@ -147,9 +148,9 @@ inline F4 boxDistance2(const WideNode& n, float px, float py, float pz) {
 }
 
 constexpr std::uint32_t kLeafSize = 4;  // one packet
-// Surface-area splits can be lopsided, so below this depth the builder only halves: the
-// binary tree is then at most kSahDepth + 32 deep for 2^31 triangles, and the traversal,
-// which pushes at most 4 entries per level and pops one, fits a fixed stack.
+// Surface-area splits can be lopsided, so deeper than this the builder only halves: the
+// binary tree is then at most kSahDepth + 31 deep for 2^31 triangles, and the traversal,
+// which per level pops one entry and pushes at most four, fits a fixed stack.
 constexpr int kSahDepth = 32;
 constexpr int kStackSize = 4 * (kSahDepth + 33);
 
@@ -176,14 +177,14 @@ Vec3f closestPointOnTriangle(const Vec3f& p, const Vec3f& a, const Vec3f& b, con
       .cast<float>();
 }
 
-/// Binary hierarchy built first (median split), then collapsed into the 4-wide one.
+namespace {
+
+/// Binary hierarchy built first, then collapsed into the 4-wide one.
 struct BinaryNode {
   Aabb box;
-  std::uint32_t left = 0, right = 0;  // inner node: children
+  std::uint32_t left = 0, right = 0;   // inner node: children
   std::uint32_t first = 0, count = 0;  // leaf: triangles order[first, first + count)
 };
-
-namespace {
 
 struct Hierarchy {
   std::vector<WideNode> nodes;  // nodes[0] is the root
@@ -260,7 +261,8 @@ class HierarchyBuilder {
       for (std::uint32_t i = begin; i < end; ++i) {
         const int bin = binOf(centroids_[order_[i]][axis], lo, extent, kBins);
         ++counts[bin];
-        for (const std::uint32_t v : mesh_.triangles[order_[i]]) boxes[bin].extend(mesh_.vertices[v]);
+        for (const std::uint32_t v : mesh_.triangles[order_[i]])
+          boxes[bin].extend(mesh_.vertices[v]);
       }
       // Sweep from the right, then from the left: cost of a plane after bin k.
       std::array<float, kBins> rightCost{};
@@ -288,9 +290,10 @@ class HierarchyBuilder {
     if (bestAxis < 0) return begin;
     const float lo = centroidBox.min()[bestAxis];
     const float extent = centroidBox.max()[bestAxis] - lo;
-    const auto split = std::partition(order_.begin() + begin, order_.begin() + end, [&](std::uint32_t t) {
-      return binOf(centroids_[t][bestAxis], lo, extent, kBins) <= bestPlane;
-    });
+    const auto split =
+        std::partition(order_.begin() + begin, order_.begin() + end, [&](std::uint32_t t) {
+          return binOf(centroids_[t][bestAxis], lo, extent, kBins) <= bestPlane;
+        });
     return static_cast<std::uint32_t>(split - order_.begin());
   }
 
@@ -419,7 +422,9 @@ SurfaceQuery::~SurfaceQuery() = default;
 SurfaceQuery::SurfaceQuery(SurfaceQuery&&) noexcept = default;
 SurfaceQuery& SurfaceQuery::operator=(SurfaceQuery&&) noexcept = default;
 
-std::size_t SurfaceQuery::triangleCount() const { return impl_->triangleCount; }
+std::size_t SurfaceQuery::triangleCount() const {
+  return impl_->triangleCount;
+}
 
 SurfacePoint SurfaceQuery::closest(const Vec3f& query) const {
   const std::vector<WideNode>& nodes = impl_->tree.nodes;

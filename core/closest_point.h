@@ -33,7 +33,9 @@ class SurfaceQuery {
   ///
   /// The normal is the face normal of the closest triangle, flipped to point towards the
   /// query point, so that it is meaningful for triangle soups and open meshes whose winding
-  /// is not consistent. For a query on the surface (distance 0) it is the face normal.
+  /// is not consistent. For a query on the surface (distance 0, up to a few float ulps of
+  /// the mesh's largest coordinate) it is the face normal. Does not throw; a non-finite
+  /// query gives an unspecified point.
   SurfacePoint closest(const Vec3f& query) const;
 
   /// Number of triangles in the hierarchy (degenerate ones are left out).

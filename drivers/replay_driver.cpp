@@ -32,11 +32,11 @@ void permute(std::vector<T>& values, const std::vector<std::size_t>& order) {
 
 void ReplaySettings::validate(const std::string& path) const {
   if (!std::isfinite(time_offset_seconds)) {
-    throw ConfigError(path + ".time_offset_seconds: must be finite, got " +
+    throw ConfigError(path + "/time_offset_seconds must be finite, got " +
                       std::to_string(time_offset_seconds));
   }
   if (!std::isfinite(time_tolerance_seconds) || time_tolerance_seconds < 0.0) {
-    throw ConfigError(path + ".time_tolerance_seconds: must be finite and >= 0, got " +
+    throw ConfigError(path + "/time_tolerance_seconds must be finite and >= 0, got " +
                       std::to_string(time_tolerance_seconds));
   }
 }

@@ -24,7 +24,7 @@ struct ReplaySettings {
   /// @param path prefix of the names in the message, e.g. "scene.drivers[0]".
   /// @throw ConfigError naming the field when the offset is not finite or the tolerance
   ///        is negative or not finite.
-  void validate(const std::string& path = "driver") const;
+  void validate(const std::string& path = "/driver") const;
 };
 
 /// @brief Streams a trajectory file and exposes its particles at the driver's time.

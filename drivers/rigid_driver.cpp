@@ -16,7 +16,7 @@ namespace il::drivers {
 namespace {
 
 std::string keyName(const std::string& path, std::size_t k, const char* field) {
-  return path + ".keyframes[" + std::to_string(k) + "]." + field;
+  return path + "/keyframes/" + std::to_string(k) + "/" + field;
 }
 
 Eigen::Quaterniond unitRotation(const Quatf& q) {
@@ -27,7 +27,7 @@ Eigen::Quaterniond unitRotation(const Quatf& q) {
 
 void RigidDriverSettings::validate(const std::string& path) const {
   if (keyframes.empty()) {
-    throw ConfigError(path + ".keyframes: needs at least one keyframe");
+    throw ConfigError(path + "/keyframes needs at least one keyframe");
   }
   for (std::size_t k = 0; k < keyframes.size(); ++k) {
     const RigidKeyframe& key = keyframes[k];
@@ -51,7 +51,7 @@ void RigidDriverSettings::validate(const std::string& path) const {
     }
   }
   if (particle_count == 0) {
-    throw ConfigError(path + ".particle_count: must be positive, got 0");
+    throw ConfigError(path + "/particle_count must be positive, got 0");
   }
 }
 

@@ -35,7 +35,7 @@ struct RigidDriverSettings {
   ///        there is no keyframe, a time is not finite or not strictly after the previous
   ///        one, a translation is not finite, a rotation cannot be normalised (zero or
   ///        non-finite), or particle_count is 0.
-  void validate(const std::string& path = "driver") const;
+  void validate(const std::string& path = "/driver") const;
 };
 
 /// @brief Moves a rigid mesh through keyframed poses and exposes surface points on it as

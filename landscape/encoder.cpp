@@ -62,19 +62,19 @@ int binOf(float mapped, int bins) {
 
 void EncoderSettings::validate(const std::string& path) const {
   if (field_resolution < 2 || field_resolution > 32) {
-    throw ConfigError(path + ".field_resolution must be in [2, 32] (paper: 4, 8, 16), got " +
+    throw ConfigError(path + "/field_resolution must be in [2, 32] (paper: 4, 8, 16), got " +
                       std::to_string(field_resolution));
   }
   if (bins < 2 || bins > 1024) {
-    throw ConfigError(path + ".bins must be in [2, 1024], got " + std::to_string(bins));
+    throw ConfigError(path + "/bins must be in [2, 1024], got " + std::to_string(bins));
   }
   if (time_spans < 1 || time_spans > 1000) {
-    throw ConfigError(path + ".time_spans must be in [1, 1000], got " +
+    throw ConfigError(path + "/time_spans must be in [1, 1000], got " +
                       std::to_string(time_spans));
   }
   for (int i = 0; i < kScaledAttributeCount; ++i) {
     if (!std::isfinite(scales[i]) || scales[i] <= 0.0) {
-      throw ConfigError(path + ".scales." + std::string(attributeName(Attribute(i))) +
+      throw ConfigError(path + "/scales/" + std::string(attributeName(Attribute(i))) +
                         " must be finite and > 0, got " + std::to_string(scales[i]));
     }
   }

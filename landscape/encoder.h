@@ -43,7 +43,7 @@ struct EncoderSettings {
   std::array<double, kScaledAttributeCount> scales{1.0, 1.0, 1.0, 1.0, 1.0};
 
   /// @throw ConfigError naming `<path>.<field>` and the value.
-  void validate(const std::string& path = "landscape.encoder") const;
+  void validate(const std::string& path = "/landscape/encoder") const;
 };
 
 /// The full-capture vector field of one active sensor, for export and inspection.

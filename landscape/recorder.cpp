@@ -14,14 +14,14 @@ namespace il::landscape {
 
 void CaptureSettings::validate(const std::string& path) const {
   if (!std::isfinite(dt_seconds) || dt_seconds <= 0.0) {
-    throw ConfigError(path + ".dt_seconds must be finite and > 0, got " +
+    throw ConfigError(path + "/dt_seconds must be finite and > 0, got " +
                       std::to_string(dt_seconds));
   }
   if (!std::isfinite(duration_seconds) || duration_seconds < dt_seconds) {
-    throw ConfigError(path + ".duration_seconds must be finite and >= dt_seconds, got " +
+    throw ConfigError(path + "/duration_seconds must be finite and >= dt_seconds, got " +
                       std::to_string(duration_seconds));
   }
-  if (max_samples == 0) throw ConfigError(path + ".max_samples must be > 0");
+  if (max_samples == 0) throw ConfigError(path + "/max_samples must be > 0");
 }
 
 Recorder::Recorder(const SensorField& field, std::size_t maxSamples)

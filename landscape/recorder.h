@@ -31,7 +31,7 @@ struct CaptureSettings {
   std::size_t max_samples = 25'000'000;
 
   /// @throw ConfigError naming `<path>.<field>` and the value.
-  void validate(const std::string& path = "capture") const;
+  void validate(const std::string& path = "/capture") const;
 };
 
 /// @brief Collects trajectory samples, frame by frame, in the order they are recorded.

@@ -191,12 +191,12 @@ void checkMaxDepth(int maxDepth, const std::string& field) {
 
 void SensorSettings::validate(const std::string& path) const {
   if (!(sample_distance > 0.f) || !std::isfinite(sample_distance)) {
-    throw ConfigError(path + ".sample_distance must be positive and finite, got " +
+    throw ConfigError(path + "/sample_distance must be positive and finite, got " +
                       detail::toString(sample_distance));
   }
-  detail::checkMaxDepth(max_depth, path + ".max_depth");
+  detail::checkMaxDepth(max_depth, path + "/max_depth");
   if (!(darts_per_sample > 0.f) || !std::isfinite(darts_per_sample)) {
-    throw ConfigError(path + ".darts_per_sample must be positive and finite, got " +
+    throw ConfigError(path + "/darts_per_sample must be positive and finite, got " +
                       detail::toString(darts_per_sample));
   }
 }

@@ -17,14 +17,14 @@ namespace il::landscape {
 
 /// Parameters of sensor placement (scene key `landscape.sensors`).
 struct SensorSettings {
-  float sample_distance = 0.1f;  ///< Poisson-disk minimum distance c, world units
+  double sample_distance = 0.1;  ///< Poisson-disk minimum distance c, world units
   int max_depth = 8;             ///< deepest octree level (root = 0)
   /// Poisson-disk candidates drawn per expected sample (area / c^2). Dart throwing stops
   /// after this budget; 30 gives a near-maximal set.
-  float darts_per_sample = 30.f;
+  double darts_per_sample = 30.0;
 
   /// @throw ConfigError naming the field when a value is out of range.
-  void validate(const std::string& path = "landscape.sensors") const;
+  void validate(const std::string& path = "/landscape/sensors") const;
 };
 
 /// One cuboid sensor: a leaf of the octree.

@@ -50,7 +50,7 @@ void AttributeWeights::validate(const std::string& path) const {
   double sum = 0.0;
   for (int i = 0; i < kAttributeCount; ++i) {
     if (!std::isfinite(w[i]) || w[i] < 0.0) {
-      throw ConfigError(path + "." + std::string(kAttributeNames[i]) +
+      throw ConfigError(path + "/" + std::string(kAttributeNames[i]) +
                         " must be finite and >= 0, got " + std::to_string(w[i]));
     }
     sum += w[i];

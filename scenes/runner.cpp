@@ -32,8 +32,9 @@ Quatf quaternionFromDegrees(const std::array<double, 3>& deg) {
   return Quatf(t.matrix().rotation());
 }
 
-std::unique_ptr<drivers::MotionDriver> makeDriver(const DriverSpec& spec, std::size_t index,
+std::unique_ptr<drivers::MotionDriver> makeDriver(const Scene& scene, std::size_t index,
                                                   std::uint64_t seed) {
+  const DriverSpec& spec = scene.drivers[index];
   if (spec.type == "rigid") {
     drivers::RigidDriverSettings settings;
     settings.particle_count = spec.particle_count;
@@ -46,7 +47,11 @@ std::unique_ptr<drivers::MotionDriver> makeDriver(const DriverSpec& spec, std::s
       key.rotation = quaternionFromDegrees(k.rotate_deg);
       settings.keyframes.push_back(key);
     }
-    settings.validate("/drivers/" + std::to_string(index));
+    try {
+      settings.validate("/drivers/" + std::to_string(index));
+    } catch (const ConfigError& e) {
+      throw ConfigError(scene.source.string() + ": " + e.what());
+    }
     return std::make_unique<drivers::RigidDriver>(spec.shape.load(), settings);
   }
   drivers::ReplaySettings settings;
@@ -116,10 +121,10 @@ landscape::InteractionSpace makeSpace(const Scene& scene, const TriangleMesh& ob
 }  // namespace
 
 std::unique_ptr<drivers::MotionDriver> makeDrivers(const Scene& scene, std::uint64_t seed) {
-  if (scene.drivers.size() == 1) return makeDriver(scene.drivers[0], 0, seed);
+  if (scene.drivers.size() == 1) return makeDriver(scene, 0, seed);
   auto composite = std::make_unique<drivers::CompositeDriver>();
   for (std::size_t i = 0; i < scene.drivers.size(); ++i) {
-    composite->add(makeDriver(scene.drivers[i], i, seed));
+    composite->add(makeDriver(scene, i, seed));
   }
   return composite;
 }

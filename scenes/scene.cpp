@@ -191,12 +191,9 @@ Scene parseScene(const std::string& text, const std::filesystem::path& source) {
 
   ObjectReader landscape = root.object("landscape");
   ObjectReader sensors = landscape.object("sensors");
-  double sampleDistance = s.sensors.sample_distance, darts = s.sensors.darts_per_sample;
-  sensors.optional("sample_distance", sampleDistance);
+  sensors.optional("sample_distance", s.sensors.sample_distance);
   sensors.optional("max_depth", s.sensors.max_depth);
-  sensors.optional("darts_per_sample", darts);
-  s.sensors.sample_distance = static_cast<float>(sampleDistance);
-  s.sensors.darts_per_sample = static_cast<float>(darts);
+  sensors.optional("darts_per_sample", s.sensors.darts_per_sample);
   sensors.finish();
   validateIn(s.sensors, "/landscape/sensors", file);
 

@@ -97,7 +97,8 @@ TEST(Encoder, ApproachingTheSurfaceGivesNegativeOrientation) {
     rec.record(0.0, il::testing::gridParticles(space.box, 8, [&](const Vec3f&) {
                       return Vec3f(0, 0, sign);
                     }).view());
-    const auto& h = encode(rec, surface, settings).signature.full().histograms[5];
+    const Signature sig = encode(rec, surface, settings).signature;
+    const auto& h = sig.full().histograms[5];
     // All mass in the first bin (o = -1) when falling, the last (o = +1) when rising.
     EXPECT_NEAR(sign < 0 ? h.front() : h.back(), 1.0, 1e-12);
   }
@@ -117,7 +118,8 @@ TEST(Encoder, DistanceWeightFavoursCellsNearTheSurface) {
   rec.record(0.0, p.view());
   EncoderSettings settings;
   settings.time_spans = 1;
-  const auto& speed = encode(rec, surface, settings).signature.full().histograms[4];
+  const Signature sig = encode(rec, surface, settings).signature;
+  const auto& speed = sig.full().histograms[4];
   // Cell layer k sits at height z = (k + 0.5) / 4 in a sensor of size r = 2; its weight is
   // exp(-(z / r)^2). Only the lowest layer is slow (|u| = 0.1 maps to bin 1; |u| = 10 to
   // bin 14), so the slow bin holds that layer's share of the total weight, not 1/8.
@@ -136,7 +138,7 @@ TEST(Encoder, InvalidSettingsNameTheField) {
     s.validate();
     FAIL() << "expected ConfigError";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("landscape.encoder.field_resolution"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("/landscape/encoder/field_resolution"), std::string::npos);
   }
   s = {};
   s.scales[2] = -1;

@@ -84,7 +84,7 @@ TEST(CaptureSettings, ValidateNamesTheField) {
     c.validate();
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("capture.dt_seconds"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("/capture/dt_seconds"), std::string::npos);
   }
   c = {};
   c.duration_seconds = 0.01;

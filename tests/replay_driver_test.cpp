@@ -235,10 +235,10 @@ TEST(ReplaySettings, ValidationNamesTheField) {
   ReplaySettings s;
   s.time_offset_seconds = std::nan("");
   try {
-    s.validate("scene.drivers[0]");
+    s.validate("/drivers/0");
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("scene.drivers[0].time_offset_seconds"),
+    EXPECT_NE(std::string(e.what()).find("/drivers/0/time_offset_seconds"),
               std::string::npos);
   }
   s = {};

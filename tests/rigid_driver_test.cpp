@@ -216,30 +216,30 @@ TEST(RigidDriver, MeshAtCurrentTimeFollowsThePose) {
 
 TEST(RigidDriverSettings, ValidationNamesTheField) {
   RigidDriverSettings s;
-  EXPECT_NE(validationMessage(s, "driver").find("driver.keyframes"), std::string::npos);
+  EXPECT_NE(validationMessage(s, "/driver").find("/driver/keyframes"), std::string::npos);
 
   s = settingsWith({key(0.0, Vec3f::Zero()), key(1.0, Vec3f::Zero()), key(1.0, Vec3f::Zero())});
-  EXPECT_NE(validationMessage(s, "driver").find("driver.keyframes[2].time_seconds"),
+  EXPECT_NE(validationMessage(s, "/driver").find("/driver/keyframes/2/time_seconds"),
             std::string::npos);
   s.keyframes[2].time_seconds = 0.5;
-  EXPECT_NE(validationMessage(s, "scene.drivers[3]").find("scene.drivers[3].keyframes[2]"),
+  EXPECT_NE(validationMessage(s, "/drivers/3").find("/drivers/3/keyframes/2"),
             std::string::npos);
   s.keyframes[2].time_seconds = std::nan("");
-  EXPECT_NE(validationMessage(s, "driver").find("driver.keyframes[2].time_seconds"),
+  EXPECT_NE(validationMessage(s, "/driver").find("/driver/keyframes/2/time_seconds"),
             std::string::npos);
 
   s = settingsWith({key(0.0, Vec3f::Zero()), key(1.0, Vec3f::Zero())});
   s.keyframes[1].rotation = Quatf(0.f, 0.f, 0.f, 0.f);
-  EXPECT_NE(validationMessage(s, "driver").find("driver.keyframes[1].rotation"), std::string::npos);
+  EXPECT_NE(validationMessage(s, "/driver").find("/driver/keyframes/1/rotation"), std::string::npos);
   s.keyframes[1].rotation = Quatf(2.f, 0.f, 0.f, 0.f);  // not unit, but normalisable: fine
-  EXPECT_EQ(validationMessage(s, "driver"), "");
+  EXPECT_EQ(validationMessage(s, "/driver"), "");
   s.keyframes[0].translation.x() = INFINITY;
-  EXPECT_NE(validationMessage(s, "driver").find("driver.keyframes[0].translation"),
+  EXPECT_NE(validationMessage(s, "/driver").find("/driver/keyframes/0/translation"),
             std::string::npos);
 
   s = settingsWith({key(0.0, Vec3f::Zero())});
   s.particle_count = 0;
-  EXPECT_NE(validationMessage(s, "driver").find("driver.particle_count"), std::string::npos);
+  EXPECT_NE(validationMessage(s, "/driver").find("/driver/particle_count"), std::string::npos);
   EXPECT_THROW(RigidDriver(offsetBox(), s), ConfigError);
 }
 

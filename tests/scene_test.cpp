@@ -60,8 +60,9 @@ TEST(Scene, UnknownAndIllTypedKeysNameTheJsonPath) {
   std::string typo = minimalScene();
   typo.replace(typo.find("\"translate\""), 11, "\"tranlate\"");
   expectError<ConfigError>(typo, "/drivers/0/keyframes/1/tranlate: unknown key");
-  expectError<ConfigError>(R"({"object": {"mesh": "builtin:box"}, "drivers": [], "colour": 1})",
-                           "/colour: unknown key");
+  std::string extra = minimalScene();
+  extra.insert(extra.rfind('}'), R"(, "colour": 1)");
+  expectError<ConfigError>(extra, "/colour: unknown key");
   std::string badType = minimalScene();
   badType.insert(badType.rfind('}'), R"(, "landscape": {"encoder": {"bins": "16"}})");
   expectError<ConfigError>(badType, "/landscape/encoder/bins must be an integer");

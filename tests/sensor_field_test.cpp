@@ -378,17 +378,17 @@ TEST(SensorField, SettingsValidationNamesField) {
   SensorSettings s;
   EXPECT_EQ(messageOf(s), "");
   s.sample_distance = -1.f;
-  EXPECT_NE(messageOf(s).find("landscape.sensors.sample_distance"), std::string::npos);
+  EXPECT_NE(messageOf(s).find("/landscape/sensors/sample_distance"), std::string::npos);
   s.sample_distance = INFINITY;
-  EXPECT_NE(messageOf(s).find("landscape.sensors.sample_distance"), std::string::npos);
+  EXPECT_NE(messageOf(s).find("/landscape/sensors/sample_distance"), std::string::npos);
   s = SensorSettings{};
   s.max_depth = 0;
-  EXPECT_NE(messageOf(s).find("landscape.sensors.max_depth"), std::string::npos);
+  EXPECT_NE(messageOf(s).find("/landscape/sensors/max_depth"), std::string::npos);
   s.max_depth = 13;
   EXPECT_NE(messageOf(s).find("13"), std::string::npos);
   s = SensorSettings{};
   s.darts_per_sample = 0.f;
-  EXPECT_NE(messageOf(s).find("landscape.sensors.darts_per_sample"), std::string::npos);
+  EXPECT_NE(messageOf(s).find("/landscape/sensors/darts_per_sample"), std::string::npos);
 
   const TriangleMesh sphere = makeSphere(0.75f, 8, 16);
   const InteractionSpace space = InteractionSpace::around(sphere.bounds(), 1.f);

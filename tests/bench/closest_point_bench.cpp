@@ -1,6 +1,14 @@
-// Closest-point queries: the BVH against the brute-force reference, in the same run, on a
-// ~50k-triangle mesh (icosphere, 5 subdivisions = 20480 triangles, is too small; 6 levels
-// give 81920; we take a lat-long sphere with 50,000 triangles to hit the target size).
+// Closest-point queries on a 50,000-triangle mesh: SurfaceQuery (4-wide BVH) against the
+// brute-force reference in the same run. Queries are in random order, the worst case for
+// caches; callers that sort their queries along a space-filling curve do better.
+//
+// Query sets on the unit UV sphere (radius r = |q|):
+//   near  r in [0.95, 1.05]  particles and sensor cells next to the surface;
+//   shell r in [1, 1.5]      the interaction space around an object (0.5 radii margin);
+//   box   uniform in the bounds + 0.5 margin, inside included. Queries near the centre of
+//         a sphere are the worst case of any exact method: every triangle is within the
+//         tessellation error of the nearest, so all of them must be looked at.
+// And a random soup of 50,000 triangles in the unit cube, queries in the cube + 0.25.
 
 #include <benchmark/benchmark.h>
 
@@ -14,17 +22,18 @@ namespace {
 
 using il::Vec3f;
 
-/// UV sphere of radius 1 with `stacks` x `slices` quads split in two (poles degenerate
-/// triangles are kept: the BVH must skip them).
+/// UV sphere of radius 1, `stacks` x `slices` quads split in two. The pole rows hold
+/// degenerate triangles, which SurfaceQuery leaves out.
 il::TriangleMesh uvSphere(int stacks, int slices) {
   il::TriangleMesh m;
-  const float pi = 3.14159265358979f;
+  const double pi = 3.14159265358979323846;
   for (int i = 0; i <= stacks; ++i) {
-    const float theta = pi * static_cast<float>(i) / static_cast<float>(stacks);
+    const double theta = pi * i / stacks;
     for (int j = 0; j < slices; ++j) {
-      const float phi = 2.f * pi * static_cast<float>(j) / static_cast<float>(slices);
-      m.vertices.emplace_back(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
-                              std::cos(theta));
+      const double phi = 2.0 * pi * j / slices;
+      m.vertices.emplace_back(static_cast<float>(std::sin(theta) * std::cos(phi)),
+                              static_cast<float>(std::sin(theta) * std::sin(phi)),
+                              static_cast<float>(std::cos(theta)));
     }
   }
   const auto at = [slices](int i, int j) {
@@ -39,51 +48,94 @@ il::TriangleMesh uvSphere(int stacks, int slices) {
   return m;
 }
 
-const il::TriangleMesh& mesh() {
-  static const il::TriangleMesh sphere = uvSphere(125, 200);  // 50,000 triangles
-  return sphere;
-}
-
-std::vector<Vec3f> queries(std::size_t n) {
-  il::Rng rng(2024);
-  std::vector<Vec3f> q(n);
-  for (Vec3f& p : q) {
-    p = Vec3f(static_cast<float>(rng.uniform(-1.5, 1.5)),
-              static_cast<float>(rng.uniform(-1.5, 1.5)),
-              static_cast<float>(rng.uniform(-1.5, 1.5)));
+il::TriangleMesh randomSoup(std::size_t count) {
+  il::Rng rng(99);
+  il::TriangleMesh m;
+  const auto point = [&rng](double lo, double hi) {
+    return Vec3f(static_cast<float>(rng.uniform(lo, hi)), static_cast<float>(rng.uniform(lo, hi)),
+                 static_cast<float>(rng.uniform(lo, hi)));
+  };
+  for (std::size_t t = 0; t < count; ++t) {
+    const Vec3f a = point(0, 1);
+    const auto base = static_cast<std::uint32_t>(m.vertices.size());
+    m.vertices.insert(m.vertices.end(), {a, a + point(-0.03, 0.03), a + point(-0.03, 0.03)});
+    m.triangles.push_back({base, base + 1, base + 2});
   }
-  return q;
+  return m;
 }
 
-void BM_SurfaceQueryBvh(benchmark::State& state) {
-  const il::SurfaceQuery query(mesh());
-  const std::vector<Vec3f> points = queries(4096);
+const il::TriangleMesh& sphere() {
+  static const il::TriangleMesh mesh = uvSphere(125, 200);  // 50,000 triangles
+  return mesh;
+}
+
+const il::TriangleMesh& soup() {
+  static const il::TriangleMesh mesh = randomSoup(50'000);
+  return mesh;
+}
+
+enum QuerySet { kNear, kShell, kBox, kSoup };
+
+std::vector<Vec3f> queries(QuerySet set, std::size_t n) {
+  il::Rng rng(2024 + set);
+  std::vector<Vec3f> out;
+  out.reserve(n);
+  while (out.size() < n) {
+    if (set == kBox || set == kSoup) {
+      const double lo = set == kBox ? -1.5 : -0.25;
+      const double hi = set == kBox ? 1.5 : 1.25;
+      out.emplace_back(static_cast<float>(rng.uniform(lo, hi)),
+                       static_cast<float>(rng.uniform(lo, hi)),
+                       static_cast<float>(rng.uniform(lo, hi)));
+      continue;
+    }
+    const Vec3f d(static_cast<float>(rng.uniform(-1, 1)), static_cast<float>(rng.uniform(-1, 1)),
+                  static_cast<float>(rng.uniform(-1, 1)));
+    if (d.norm() > 1.f || d.norm() < 1e-3f) continue;  // uniform direction by rejection
+    const double r = set == kNear ? rng.uniform(0.95, 1.05) : rng.uniform(1.0, 1.5);
+    out.push_back(static_cast<float>(r) * d.normalized());
+  }
+  return out;
+}
+
+void BM_SurfaceQuery(benchmark::State& state) {
+  const auto set = static_cast<QuerySet>(state.range(0));
+  const il::TriangleMesh& mesh = set == kSoup ? soup() : sphere();
+  const il::SurfaceQuery query(mesh);
+  constexpr std::size_t kCount = 1 << 14;
+  const std::vector<Vec3f> points = queries(set, kCount);
   std::size_t i = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(query.closest(points[i++ & 4095]));
+    benchmark::DoNotOptimize(query.closest(points[i++ & (kCount - 1)]));
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
-  state.counters["triangles"] = static_cast<double>(query.triangleCount());
+  state.SetLabel(set == kNear    ? "sphere near"
+                 : set == kShell ? "sphere shell"
+                 : set == kBox   ? "sphere box"
+                                 : "soup");
 }
-BENCHMARK(BM_SurfaceQueryBvh);
+BENCHMARK(BM_SurfaceQuery)->Arg(kNear)->Arg(kShell)->Arg(kBox)->Arg(kSoup);
+
+void BM_ClosestPointBruteForce(benchmark::State& state) {
+  const auto set = static_cast<QuerySet>(state.range(0));
+  const il::TriangleMesh& mesh = set == kSoup ? soup() : sphere();
+  const std::vector<Vec3f> points = queries(set, 64);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(il::closestPointBruteForce(mesh, points[i++ & 63]));
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+  state.SetLabel(set == kShell ? "sphere shell" : "soup");
+}
+BENCHMARK(BM_ClosestPointBruteForce)->Arg(kShell)->Arg(kSoup)->Unit(benchmark::kMicrosecond);
 
 void BM_SurfaceQueryBuild(benchmark::State& state) {
   for (auto _ : state) {
-    il::SurfaceQuery query(mesh());
+    const il::SurfaceQuery query(sphere());
     benchmark::DoNotOptimize(query.triangleCount());
   }
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * mesh().triangleCount()));
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * sphere().triangleCount()));
 }
 BENCHMARK(BM_SurfaceQueryBuild)->Unit(benchmark::kMillisecond);
-
-void BM_ClosestPointBruteForce(benchmark::State& state) {
-  const std::vector<Vec3f> points = queries(64);
-  std::size_t i = 0;
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(il::closestPointBruteForce(mesh(), points[i++ & 63]));
-  }
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
-}
-BENCHMARK(BM_ClosestPointBruteForce)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
