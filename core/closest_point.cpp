@@ -89,6 +89,7 @@ struct Packet {
   F4 ax, ay, az, bx, by, bz, cx, cy, cz;
   F4 nx, ny, nz;                        // unit face normals
   std::array<std::uint32_t, 4> source;  // triangle index in the caller's mesh
+  std::uint32_t count = 4;              // lanes in use
 };
 
 /// Squared distances from p to the packet's four triangles, in float and without branches.
@@ -153,6 +154,21 @@ constexpr std::uint32_t kLeafSize = 4;  // one packet
 // which per level pops one entry and pushes at most four, fits a fixed stack.
 constexpr int kSahDepth = 32;
 constexpr int kStackSize = 4 * (kSahDepth + 33);
+
+/// Asks for a child's memory as soon as it is pushed: traversal is a chain of dependent
+/// loads, and by the time a farther child is popped its cache lines have arrived.
+inline void prefetch(std::int32_t child, const std::vector<WideNode>& nodes,
+                     const std::vector<Packet>& packets) {
+#if defined(__GNUC__) || defined(__clang__)
+  const char* at = child >= 0
+                       ? reinterpret_cast<const char*>(&nodes[static_cast<std::size_t>(child)])
+                       : reinterpret_cast<const char*>(&packets[static_cast<std::size_t>(~child)]);
+  const std::size_t size = child >= 0 ? sizeof(WideNode) : sizeof(Packet);
+  for (std::size_t offset = 0; offset < size; offset += 64) __builtin_prefetch(at + offset);
+#else
+  (void)child, (void)nodes, (void)packets;
+#endif
+}
 
 /// Face normal, flipped towards the query unless the query is on the surface.
 Vec3f orientedNormal(const Vec3f& faceNormal, const Vec3f& query, const Vec3f& point,
@@ -383,6 +399,7 @@ class HierarchyBuilder {
       p.nx[lane] = n.x(), p.ny[lane] = n.y(), p.nz[lane] = n.z();
       p.source[lane] = t;
     }
+    p.count = leaf.count;
     return p;
   }
 
@@ -398,6 +415,11 @@ struct SurfaceQuery::Impl {
   Hierarchy tree;
   std::size_t triangleCount = 0;
   float onSurface = 0.f;
+  float scale = 0.f;  // largest absolute vertex coordinate
+  // Rounding of the float distance test, per unit of coordinate magnitude: a generous
+  // multiple of the ~10 roundings along its longest chain, counted twice because both the
+  // best triangle's and a rival's distance may be off.
+  float slackPerUnit = 64.f * std::numeric_limits<float>::epsilon();
 };
 
 SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh) : impl_(std::make_unique<Impl>()) {
@@ -415,7 +437,9 @@ SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh) : impl_(std::make_unique<Im
   impl_->triangleCount = order.size();
   HierarchyBuilder builder(mesh, order);
   builder.emit(impl_->tree);
-  impl_->onSurface = onSurfaceTolerance(mesh.bounds());
+  const Aabb bounds = mesh.bounds();
+  impl_->onSurface = onSurfaceTolerance(bounds);
+  impl_->scale = std::max(bounds.min().cwiseAbs().maxCoeff(), bounds.max().cwiseAbs().maxCoeff());
 }
 
 SurfaceQuery::~SurfaceQuery() = default;
@@ -430,27 +454,54 @@ SurfacePoint SurfaceQuery::closest(const Vec3f& query) const {
   const std::vector<WideNode>& nodes = impl_->tree.nodes;
   const std::vector<Packet>& packets = impl_->tree.packets;
   const float px = query.x(), py = query.y(), pz = query.z();
+  const Vec3dLocal p = query.cast<double>();
 
-  float best2 = std::numeric_limits<float>::infinity();
+  // The float distances rank triangles only up to their rounding, `slack` (a bound on it,
+  // from the magnitudes involved). Every triangle whose float distance is within slack of
+  // the best one is settled by the exact double routine, and subtrees are kept while their
+  // box is within slack too. The answer is therefore the exact closest triangle (lowest
+  // index among exact ties), the same one the brute-force reference finds, whatever the
+  // shape of the tree.
+  const float slack = impl_->slackPerUnit * (query.cwiseAbs().maxCoeff() + impl_->scale);
+  float bestFast2 = std::numeric_limits<float>::infinity();
+  float keep2 = bestFast2;  // (sqrt(bestFast2) + slack)^2
+  double bestExact2 = std::numeric_limits<double>::infinity();
+  Vec3dLocal bestPoint = Vec3dLocal::Zero();
   std::uint32_t bestPacket = 0;
-  int bestLane = 0;
+  std::uint32_t bestLane = 0;
 
   // Branch and bound over a fixed stack of (child, box distance), nearest on top, so that a
-  // subtree is dropped without touching its memory once best2 has shrunk below its box.
+  // subtree is dropped without touching its memory once the bound has shrunk below its box.
   std::array<std::pair<std::int32_t, float>, kStackSize> stack;
   int top = 0;
   stack[top++] = {0, 0.f};
   while (top > 0) {
     const auto [child, d2] = stack[--top];
-    if (!(d2 < best2)) continue;
+    if (!(d2 <= keep2)) continue;
     if (child < 0) {
-      const F4 d = distance2(packets[static_cast<std::size_t>(~child)], px, py, pz);
-      int lane = 0;
-      const float m = d.minCoeff(&lane);
-      if (m < best2) {
-        best2 = m;
-        bestPacket = static_cast<std::uint32_t>(~child);
-        bestLane = lane;
+      const auto index = static_cast<std::uint32_t>(~child);
+      const Packet& packet = packets[index];
+      const F4 d = distance2(packet, px, py, pz);
+      const float m = d.minCoeff();
+      if (m < bestFast2) {
+        bestFast2 = m;
+        const float reach = std::sqrt(m) + slack;
+        keep2 = reach * reach;
+      }
+      for (std::uint32_t lane = 0; lane < packet.count; ++lane) {
+        if (!(d[lane] <= keep2)) continue;
+        const Vec3dLocal q =
+            closestOnTriangle(p, Vec3dLocal(packet.ax[lane], packet.ay[lane], packet.az[lane]),
+                              Vec3dLocal(packet.bx[lane], packet.by[lane], packet.bz[lane]),
+                              Vec3dLocal(packet.cx[lane], packet.cy[lane], packet.cz[lane]));
+        const double e2 = (p - q).squaredNorm();
+        if (e2 < bestExact2 ||
+            (e2 == bestExact2 && packet.source[lane] < packets[bestPacket].source[bestLane])) {
+          bestExact2 = e2;
+          bestPoint = q;
+          bestPacket = index;
+          bestLane = lane;
+        }
       }
       continue;
     }
@@ -460,31 +511,25 @@ SurfacePoint SurfaceQuery::closest(const Vec3f& query) const {
     const int base = top;
     for (int k = 0; k < 4; ++k) {
       const float bk = boxes[k];
-      if (!(bk < best2)) continue;
+      if (!(bk <= keep2)) continue;
       int i = top++;
       while (i > base && stack[i - 1].second < bk) {
         stack[i] = stack[i - 1];
         --i;
       }
       stack[i] = {node.child[k], bk};
+      prefetch(node.child[k], nodes, packets);
     }
   }
 
-  // The winner's point comes from the exact double routine, so that it is the point the
-  // brute-force reference computes for the same triangle.
   const Packet& packet = packets[bestPacket];
-  const int l = bestLane;
-  const Vec3dLocal a(packet.ax[l], packet.ay[l], packet.az[l]);
-  const Vec3dLocal b(packet.bx[l], packet.by[l], packet.bz[l]);
-  const Vec3dLocal c(packet.cx[l], packet.cy[l], packet.cz[l]);
-  const Vec3dLocal p = query.cast<double>();
-  const Vec3dLocal point = closestOnTriangle(p, a, b, c);
   SurfacePoint result;
-  result.point = point.cast<float>();
-  result.distance = static_cast<float>((p - point).norm());
-  result.triangle = packet.source[l];
-  result.normal = orientedNormal(Vec3f(packet.nx[l], packet.ny[l], packet.nz[l]), query,
-                                 result.point, impl_->onSurface);
+  result.point = bestPoint.cast<float>();
+  result.distance = static_cast<float>(std::sqrt(bestExact2));
+  result.triangle = packet.source[bestLane];
+  result.normal =
+      orientedNormal(Vec3f(packet.nx[bestLane], packet.ny[bestLane], packet.nz[bestLane]), query,
+                     result.point, impl_->onSurface);
   return result;
 }
 

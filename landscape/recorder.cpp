@@ -6,7 +6,6 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_reduce.h>
 
 #include "core/error.h"
 
@@ -40,31 +39,38 @@ void Recorder::record(double timeSeconds, const ParticleView& particles) {
                     std::to_string(frameTimes_.back()) + " s");
   }
   const std::size_t n = particles.size();
-
-  // First non-finite particle (smallest index, so the message does not depend on threads).
-  const std::size_t bad = tbb::parallel_reduce(
-      tbb::blocked_range<std::size_t>(0, n), n,
-      [&](const tbb::blocked_range<std::size_t>& r, std::size_t found) {
-        for (std::size_t i = r.begin(); i < r.end() && i < found; ++i) {
-          if (!particles.positions[i].allFinite() || !particles.velocities[i].allFinite()) {
-            return i;
-          }
-        }
-        return found;
-      },
-      [](std::size_t a, std::size_t b) { return std::min(a, b); });
-  if (bad < n) {
-    std::ostringstream msg;
-    msg << "recorder: particle " << particles.ids[bad] << " has a non-finite position or "
-        << "velocity at t = " << timeSeconds << " s";
-    throw RuntimeFailure(msg.str());
-  }
-
   scratchSensor_.resize(n);
   field_->findAll(particles.positions, scratchSensor_);
 
-  std::size_t inside = 0;
-  for (std::int32_t s : scratchSensor_) inside += s >= 0;
+  // Fixed-size chunks (independent of the thread count): count the particles inside and
+  // find the first non-finite one per chunk, then write each chunk at its prefix offset.
+  // The store's order is the driver's order whatever the number of threads.
+  constexpr std::size_t kChunk = 16384;
+  const std::size_t chunks = (n + kChunk - 1) / kChunk;
+  std::vector<std::size_t> offset(chunks + 1, 0), firstBad(chunks, n);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, chunks), [&](const auto& r) {
+    for (std::size_t c = r.begin(); c < r.end(); ++c) {
+      std::size_t inside = 0;
+      for (std::size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
+        if (!particles.positions[i].allFinite() || !particles.velocities[i].allFinite()) {
+          firstBad[c] = i;
+          break;
+        }
+        inside += scratchSensor_[i] >= 0;
+      }
+      offset[c + 1] = inside;
+    }
+  });
+  for (std::size_t c = 0; c < chunks; ++c) {
+    if (firstBad[c] < n) {
+      std::ostringstream msg;
+      msg << "recorder: particle " << particles.ids[firstBad[c]]
+          << " has a non-finite position or velocity at t = " << timeSeconds << " s";
+      throw RuntimeFailure(msg.str());
+    }
+    offset[c + 1] += offset[c];
+  }
+  const std::size_t inside = offset[chunks];
   if (samples_.size() + inside > maxSamples_) {
     std::ostringstream msg;
     msg << "recorder: capture would exceed capture.max_samples = " << maxSamples_
@@ -74,13 +80,22 @@ void Recorder::record(double timeSeconds, const ParticleView& particles) {
 
   const auto frame = static_cast<std::uint32_t>(frameTimes_.size());
   frameTimes_.push_back(timeSeconds);
-  // Sequential compaction keeps the driver's order, so the store is thread-count independent.
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::int32_t s = scratchSensor_[i];
-    if (s < 0) continue;
-    samples_.push_back({particles.positions[i], particles.velocities[i], frame, s,
-                        particles.ids[i]});
+  const std::size_t base = samples_.size();
+  if (samples_.capacity() < base + inside) {
+    samples_.reserve(std::max(base + inside, 2 * samples_.capacity()));
   }
+  samples_.resize(base + inside);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, chunks), [&](const auto& r) {
+    for (std::size_t c = r.begin(); c < r.end(); ++c) {
+      TrajectorySample* out = samples_.data() + base + offset[c];
+      for (std::size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
+        const std::int32_t sensor = scratchSensor_[i];
+        if (sensor < 0) continue;
+        *out++ = {particles.positions[i], particles.velocities[i], frame, sensor,
+                  particles.ids[i]};
+      }
+    }
+  });
 }
 
 std::size_t Recorder::memoryBytes() const {

@@ -82,7 +82,7 @@ const Recorder& millionSamples() {
     const World& w = World::get();
     Recorder r(w.field, 2'000'000);
     Rng rng(4);
-    std::vector<ParticleId> ids(5000);
+    std::vector<ParticleId> ids(6500);
     std::vector<Vec3f> x = w.randomPoints(ids.size(), 5), v(ids.size());
     for (std::size_t i = 0; i < ids.size(); ++i) ids[i] = i;
     for (int f = 0; f < 200; ++f) {
