@@ -10,8 +10,8 @@
 #include <sstream>
 #include <string>
 
-#include <CLI/CLI.hpp>
 #include <tbb/global_control.h>
+#include <CLI/CLI.hpp>
 
 #include "core/error.h"
 #include "landscape/signature.h"
@@ -87,8 +87,8 @@ void printInfo(const landscape::Signature& sig, const std::string& path) {
             << "  histograms      " << sig.settings.bins << " bins, " << sig.settings.time_spans
             << " time spans\n"
             << "  sensors         " << sig.stats.sensors << " (" << sig.stats.surface_samples
-            << " surface samples, c = " << sig.settings.sample_distance
-            << ", depth " << sig.settings.max_depth << ")\n"
+            << " surface samples, c = " << sig.settings.sample_distance << ", depth "
+            << sig.settings.max_depth << ")\n"
             << "  capture         " << sig.stats.frames << " frames at "
             << sig.settings.capture_dt_seconds << " s, " << sig.stats.particles
             << " particles seen\n";
@@ -104,30 +104,33 @@ void printInfo(const landscape::Signature& sig, const std::string& path) {
     const auto& h = sig.full().histograms[a];
     double mean = 0.0;
     for (std::size_t b = 0; b < h.size(); ++b) mean += h[b] * (b + 0.5) / h.size();
-    std::printf("    %-18s %.4f\n", std::string(landscape::attributeName(landscape::Attribute(a))).c_str(),
-                mean);
+    std::printf("    %-18s %.4f\n",
+                std::string(landscape::attributeName(landscape::Attribute(a))).c_str(), mean);
   }
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Interaction landscapes: capture, encode and compare object interactions "
-               "(Pirk et al., ACM TOG 2017)."};
+  CLI::App app{
+      "Interaction landscapes: capture, encode and compare object interactions "
+      "(Pirk et al., ACM TOG 2017)."};
   app.require_subcommand(1);
   std::optional<std::size_t> threads;
   std::optional<std::uint64_t> seed;
   auto addCommon = [&](CLI::App* cmd) {
     cmd->add_option("--threads", threads, "Worker threads (default: all cores)")
         ->check(CLI::Range(1, 1024));
-    cmd->add_option("--seed", seed, "Random seed (overrides the scene's; no effect on "
-                                    "commands that only read signatures)");
+    cmd->add_option("--seed", seed,
+                    "Random seed (overrides the scene's; no effect on "
+                    "commands that only read signatures)");
   };
 
   std::string scenePath, outDir = "out";
   bool quiet = false, noVisuals = false;
   auto* run = app.add_subcommand("run", "Capture a scene and write its signature and visual files");
-  run->add_option("scene", scenePath, "Scene file, or the name of a library scene (e.g. sweep_chair)")
+  run->add_option("scene", scenePath,
+                  "Scene file, or the name of a library scene (e.g. sweep_chair)")
       ->required();
   run->add_option("-o,--output", outDir, "Output folder (created if missing)");
   run->add_flag("--no-visuals", noVisuals, "Write only the signature files and run.json");
@@ -142,8 +145,9 @@ int main(int argc, char** argv) {
   compare->add_option("b", sigB, "Second signature")->required();
   compare->add_option("--weights", weights,
                       "Attribute weights, e.g. dilatation=2,orientation=2 (others keep defaults)");
-  compare->add_option("--span", span, "Compare time-span prefix k (0-based) instead of the "
-                                      "full capture");
+  compare->add_option("--span", span,
+                      "Compare time-span prefix k (0-based) instead of the "
+                      "full capture");
   compare->add_flag("--detail", detail, "Also print each attribute's Bhattacharyya distance");
   addCommon(compare);
 
@@ -171,11 +175,11 @@ int main(int argc, char** argv) {
       const scenes::RunResult result = scenes::runScene(scene, options);
       const auto& sig = result.signature;
       std::cout << "scene " << scene.name << ": " << sig.stats.sensors << " sensors, "
-                << result.samples << " samples (" << result.recorder_bytes / (1 << 20)
-                << " MiB), " << sig.full().active_sensors << " active sensors\n"
+                << result.samples << " samples (" << result.recorder_bytes / (1 << 20) << " MiB), "
+                << sig.full().active_sensors << " active sensors\n"
                 << "timings: sensors " << result.timings.sensors << " s, capture "
-                << result.timings.capture << " s, encode " << result.timings.encode
-                << " s, write " << result.timings.write << " s\n"
+                << result.timings.capture << " s, encode " << result.timings.encode << " s, write "
+                << result.timings.write << " s\n"
                 << "wrote " << (std::filesystem::path(outDir) / "signature.sig.json").string()
                 << "\n";
     } else if (*compare) {

@@ -69,8 +69,7 @@ void EncoderSettings::validate(const std::string& path) const {
     throw ConfigError(path + "/bins must be in [2, 1024], got " + std::to_string(bins));
   }
   if (time_spans < 1 || time_spans > 1000) {
-    throw ConfigError(path + "/time_spans must be in [1, 1000], got " +
-                      std::to_string(time_spans));
+    throw ConfigError(path + "/time_spans must be in [1, 1000], got " + std::to_string(time_spans));
   }
   for (int i = 0; i < kScaledAttributeCount; ++i) {
     if (!std::isfinite(scales[i]) || scales[i] <= 0.0) {
@@ -92,8 +91,7 @@ float mapAttribute(Attribute a, float value, const EncoderSettings& settings) {
 }
 
 EncodeResult encode(const Recorder& recorder, const SurfaceQuery& surface,
-                    const EncoderSettings& settings, bool keepFields,
-                    const ProgressFn& progress) {
+                    const EncoderSettings& settings, bool keepFields, const ProgressFn& progress) {
   settings.validate();
   const SensorField& field = recorder.field();
   const std::vector<Sensor>& sensors = field.sensors();
@@ -122,9 +120,8 @@ EncodeResult encode(const Recorder& recorder, const SurfaceQuery& surface,
   for (int k = 0; k < spans; ++k) {
     if (times.empty()) continue;
     const double t0 = times.front(), t1 = times.back();
-    const double boundary =
-        k == spans - 1 ? std::numeric_limits<double>::infinity()
-                       : t0 + (t1 - t0) * static_cast<double>(k + 1) / spans;
+    const double boundary = k == spans - 1 ? std::numeric_limits<double>::infinity()
+                                           : t0 + (t1 - t0) * static_cast<double>(k + 1) / spans;
     spanEndFrame[k] = static_cast<std::uint32_t>(
         std::upper_bound(times.begin(), times.end(), boundary) - times.begin());
     sig.spans[k].end_time_seconds = k == spans - 1 ? t1 : boundary;
@@ -151,8 +148,7 @@ EncodeResult encode(const Recorder& recorder, const SurfaceQuery& surface,
       // The lookup put the sample in this box; clamping only absorbs float rounding at the
       // box's upper faces.
       ijk = ijk.cwiseMax(0).cwiseMin(res - 1);
-      binned[cursor[s.sensor]++] = {s.frame, (ijk.z() * res + ijk.y()) * res + ijk.x(),
-                                    s.velocity};
+      binned[cursor[s.sensor]++] = {s.frame, (ijk.z() * res + ijk.y()) * res + ijk.x(), s.velocity};
     }
   }
   if (keepFields) result.fields.resize(active.size());
@@ -204,8 +200,8 @@ EncodeResult encode(const Recorder& recorder, const SurfaceQuery& surface,
         const FlowAttributes fa = flowAttributes(cells.gradient(c, spacing));
         const float speed = u.norm();
         const float orientation = speed > 0.f ? u.dot(scratch.normal[c]) / speed : 0.f;
-        const std::array<float, kAttributeCount> values{
-            fa.tensor, fa.dilatation, fa.shear, fa.vorticity, speed, orientation};
+        const std::array<float, kAttributeCount> values{fa.tensor,    fa.dilatation, fa.shear,
+                                                        fa.vorticity, speed,         orientation};
         const double w = volume * static_cast<double>(scratch.weight[c]);
         for (int a = 0; a < kAttributeCount; ++a) {
           const float m = mapAttribute(static_cast<Attribute>(a), values[a], settings);
@@ -240,7 +236,8 @@ EncodeResult encode(const Recorder& recorder, const SurfaceQuery& surface,
     span.active_sensors = total.activeSensors[k];
     span.samples = total.samples[k];
     for (int a = 0; a < kAttributeCount; ++a) {
-      const double* h = total.hist.data() + (static_cast<std::size_t>(k) * kAttributeCount + a) * bins;
+      const double* h =
+          total.hist.data() + (static_cast<std::size_t>(k) * kAttributeCount + a) * bins;
       double sum = 0.0;
       for (int b = 0; b < bins; ++b) sum += h[b];
       span.histograms[a].assign(bins, 0.0);

@@ -36,8 +36,8 @@ namespace il::landscape {
 struct EncoderSettings {
   int field_resolution = 8;  ///< cells per sensor edge (paper: 8; 4 and 16 also used)
   FieldMode field_mode = FieldMode::TimeVariant;
-  int bins = 16;             ///< histogram bins over [0, 1]
-  int time_spans = 8;        ///< prefix signatures for prediction (paper: N = 8)
+  int bins = 16;       ///< histogram bins over [0, 1]
+  int time_spans = 8;  ///< prefix signatures for prediction (paper: N = 8)
   /// Reference scales of tensor_magnitude, dilatation, shear_strain_rate, vorticity and
   /// vector_magnitude, in the units of the cell vector (m/s when time-variant).
   std::array<double, kScaledAttributeCount> scales{1.0, 1.0, 1.0, 1.0, 1.0};
@@ -54,11 +54,11 @@ struct SensorCellData {
   std::vector<std::uint32_t> counts;
   /// Raw (unmapped) attribute values per active cell, in Attribute order.
   std::vector<std::array<float, kAttributeCount>> attributes;
-  std::vector<float> weights;       ///< histogram weight exp(-(d/r)^2)
+  std::vector<float> weights;  ///< histogram weight exp(-(d/r)^2)
 };
 
 struct EncodeResult {
-  Signature signature;              ///< settings and spans filled; scene fields left empty
+  Signature signature;                 ///< settings and spans filled; scene fields left empty
   std::vector<SensorCellData> fields;  ///< filled when asked for, in sensor order
 };
 

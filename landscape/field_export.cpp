@@ -32,8 +32,7 @@ void writeFieldsVdb(const std::filesystem::path& path, const SensorField& field,
     if (inserted) {
       // Voxel size at this level: sensor extent / resolution, per axis. VDB places voxel
       // centres at integer index coordinates, so shift by half a voxel.
-      const Vec3f voxel =
-          spaceExtent / static_cast<float>((1 << sensor.level) * fieldResolution);
+      const Vec3f voxel = spaceExtent / static_cast<float>((1 << sensor.level) * fieldResolution);
       auto transform = openvdb::math::Transform::createLinearTransform(1.0);
       transform->postScale(openvdb::Vec3d(voxel.x(), voxel.y(), voxel.z()));
       transform->postTranslate(openvdb::Vec3d(spaceMin.x() + 0.5 * voxel.x(),
@@ -58,9 +57,9 @@ void writeFieldsVdb(const std::filesystem::path& path, const SensorField& field,
     auto velocity = grids.velocity->getAccessor();
     for (std::size_t n = 0; n < data.cells.size(); ++n) {
       const int c = data.cells[n];
-      const openvdb::Coord ijk = base + openvdb::Coord(c % fieldResolution,
-                                                       (c / fieldResolution) % fieldResolution,
-                                                       c / (fieldResolution * fieldResolution));
+      const openvdb::Coord ijk =
+          base + openvdb::Coord(c % fieldResolution, (c / fieldResolution) % fieldResolution,
+                                c / (fieldResolution * fieldResolution));
       const Vec3f& u = data.vectors[n];
       velocity.setValue(ijk, openvdb::Vec3s(u.x(), u.y(), u.z()));
       for (int a = 0; a < kAttributeCount; ++a) {

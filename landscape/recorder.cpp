@@ -91,16 +91,15 @@ void Recorder::record(double timeSeconds, const ParticleView& particles) {
       for (std::size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
         const std::int32_t sensor = scratchSensor_[i];
         if (sensor < 0) continue;
-        *out++ = {particles.positions[i], particles.velocities[i], frame, sensor,
-                  particles.ids[i]};
+        *out++ = {particles.positions[i], particles.velocities[i], frame, sensor, particles.ids[i]};
       }
     }
   });
 }
 
 std::size_t Recorder::memoryBytes() const {
-  return samples_.capacity() * sizeof(TrajectorySample) +
-         frameTimes_.capacity() * sizeof(double) + scratchSensor_.capacity() * sizeof(int);
+  return samples_.capacity() * sizeof(TrajectorySample) + frameTimes_.capacity() * sizeof(double) +
+         scratchSensor_.capacity() * sizeof(int);
 }
 
 std::size_t Recorder::distinctParticles() const {

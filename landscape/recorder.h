@@ -14,17 +14,17 @@ namespace il::landscape {
 
 /// One motion particle seen inside a sensor at one capture frame (40 bytes).
 struct TrajectorySample {
-  Vec3f position;          ///< world units
-  Vec3f velocity;          ///< world units per second
-  std::uint32_t frame;     ///< capture frame index; time = Recorder::frameTimes()[frame]
-  std::int32_t sensor;     ///< index into SensorField::sensors()
-  ParticleId particle;     ///< driver-given stable id
+  Vec3f position;       ///< world units
+  Vec3f velocity;       ///< world units per second
+  std::uint32_t frame;  ///< capture frame index; time = Recorder::frameTimes()[frame]
+  std::int32_t sensor;  ///< index into SensorField::sensors()
+  ParticleId particle;  ///< driver-given stable id
 };
 
 /// Capture parameters (scene key `capture`).
 struct CaptureSettings {
-  double dt_seconds = 0.025;       ///< capture step, the paper's Δt
-  double duration_seconds = 4.0;   ///< capture stops here, or earlier when the driver ends
+  double dt_seconds = 0.025;      ///< capture step, the paper's Δt
+  double duration_seconds = 4.0;  ///< capture stops here, or earlier when the driver ends
   /// Upper bound on stored samples. At 40 bytes a sample the default caps memory at 1 GB
   /// (the paper captured 0.1–8 M samples). Exceeding it stops the capture with an error
   /// that says so, never a silent drop.

@@ -17,14 +17,15 @@ void requireEqual(std::string_view setting, const T& a, const T& b) {
   if (a == b) return;
   std::ostringstream msg;
   msg.precision(17);
-  msg << "signatures are not comparable: " << setting << " differs (" << a << " vs " << b
-      << ")";
+  msg << "signatures are not comparable: " << setting << " differs (" << a << " vs " << b << ")";
   throw IncompatibleError(msg.str());
 }
 
 }  // namespace
 
-std::string_view attributeName(Attribute a) { return kAttributeNames[static_cast<int>(a)]; }
+std::string_view attributeName(Attribute a) {
+  return kAttributeNames[static_cast<int>(a)];
+}
 
 Attribute attributeFromName(std::string_view name) {
   for (int i = 0; i < kAttributeCount; ++i) {
@@ -89,8 +90,7 @@ double bhattacharyyaDistance(const std::vector<double>& p, const std::vector<dou
   return std::sqrt(std::max(0.0, 1.0 - bc));
 }
 
-double distance(const Signature& a, const Signature& b, const AttributeWeights& weights,
-                int span) {
+double distance(const Signature& a, const Signature& b, const AttributeWeights& weights, int span) {
   checkComparable(a, b);
   weights.validate();
   const int spans = static_cast<int>(a.spans.size());

@@ -171,7 +171,9 @@ json parse(const std::string& text, const std::string& source) {
 
 }  // namespace
 
-std::string signatureToJson(const Signature& sig) { return toJson(sig, true).dump(1) + "\n"; }
+std::string signatureToJson(const Signature& sig) {
+  return toJson(sig, true).dump(1) + "\n";
+}
 
 Signature signatureFromJson(const std::string& text, const std::string& source) {
   return fromJson(parse(text, source), source, true);

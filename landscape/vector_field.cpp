@@ -38,8 +38,8 @@ void CellField::add(int cell, const Vec3f& velocity) {
 
 void CellField::finalize(FieldMode mode) {
   for (int c : active_) {
-    const double f = mode == FieldMode::TimeVariant ? static_cast<double>(count_[c])
-                                                    : sum_[c].norm();
+    const double f =
+        mode == FieldMode::TimeVariant ? static_cast<double>(count_[c]) : sum_[c].norm();
     vector_[c] = f > 0.0 ? Vec3f((sum_[c] / f).cast<float>()) : Vec3f::Zero();
   }
 }

@@ -37,8 +37,7 @@ void ObjectReader::finish() const {
     if (used_.count(key)) continue;
     std::string known;
     for (const auto& k : used_) known += (known.empty() ? "" : ", ") + k;
-    throw ConfigError(file_ + ": " + childPath(key) + ": unknown key (known here: " + known +
-                      ")");
+    throw ConfigError(file_ + ": " + childPath(key) + ": unknown key (known here: " + known + ")");
   }
 }
 

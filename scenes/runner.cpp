@@ -4,8 +4,8 @@
 #include <chrono>
 #include <cmath>
 
-#include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
+#include <nlohmann/json.hpp>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -42,8 +42,9 @@ std::unique_ptr<drivers::MotionDriver> makeDriver(const Scene& scene, std::size_
     for (const KeyframeSpec& k : spec.keyframes) {
       drivers::RigidKeyframe key;
       key.time_seconds = k.time_seconds;
-      key.translation = Vec3f(static_cast<float>(k.translate[0]), static_cast<float>(k.translate[1]),
-                              static_cast<float>(k.translate[2]));
+      key.translation =
+          Vec3f(static_cast<float>(k.translate[0]), static_cast<float>(k.translate[1]),
+                static_cast<float>(k.translate[2]));
       key.rotation = quaternionFromDegrees(k.rotate_deg);
       settings.keyframes.push_back(key);
     }
@@ -109,10 +110,11 @@ landscape::InteractionSpace makeSpace(const Scene& scene, const TriangleMesh& ob
   if (scene.interaction_space.min) {
     const auto& lo = *scene.interaction_space.min;
     const auto& hi = *scene.interaction_space.max;
-    space.box = Aabb(Vec3f(lo[0], lo[1], lo[2]).cast<float>(), Vec3f(hi[0], hi[1], hi[2]).cast<float>());
+    space.box =
+        Aabb(Vec3f(lo[0], lo[1], lo[2]).cast<float>(), Vec3f(hi[0], hi[1], hi[2]).cast<float>());
   } else {
-    space = landscape::InteractionSpace::around(
-        object.bounds(), static_cast<float>(scene.interaction_space.margin));
+    space = landscape::InteractionSpace::around(object.bounds(),
+                                                static_cast<float>(scene.interaction_space.margin));
   }
   space.validate(scene.source.string() + ": /interaction_space");
   return space;
@@ -133,8 +135,8 @@ void capture(drivers::MotionDriver& driver, landscape::Recorder& recorder,
              const landscape::CaptureSettings& settings, const ProgressFn& progress) {
   // Frame k is at k * dt exactly (no accumulated rounding); the drivers advance by the
   // difference, which is dt up to rounding.
-  const auto frames = static_cast<std::size_t>(
-      std::floor(settings.duration_seconds / settings.dt_seconds + 1e-9));
+  const auto frames =
+      static_cast<std::size_t>(std::floor(settings.duration_seconds / settings.dt_seconds + 1e-9));
   recorder.record(0.0, driver.particles());
   for (std::size_t k = 1; k <= frames && !driver.finished(); ++k) {
     const double t = static_cast<double>(k) * settings.dt_seconds;
@@ -196,20 +198,20 @@ RunResult runScene(const Scene& scene, const RunOptions& options) {
       if (scene.output.sensor_index_vdb) field.writeVdb(dir / "sensor_index.vdb");
     }
     result.timings.write = secondsSince(start);
-    const nlohmann::json run = {
-        {"scene", scene.source.string()},
-        {"seed", seed},
-        {"threads", tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)},
-        {"sensors", field.sensors().size()},
-        {"surface_samples", field.surfaceSamples().size()},
-        {"frames", recorder.frameTimes().size()},
-        {"samples", result.samples},
-        {"recorder_bytes", result.recorder_bytes},
-        {"timings_seconds",
-         {{"sensors", result.timings.sensors},
-          {"capture", result.timings.capture},
-          {"encode", result.timings.encode},
-          {"write", result.timings.write}}}};
+    const nlohmann::json run = {{"scene", scene.source.string()},
+                                {"seed", seed},
+                                {"threads", tbb::global_control::active_value(
+                                                tbb::global_control::max_allowed_parallelism)},
+                                {"sensors", field.sensors().size()},
+                                {"surface_samples", field.surfaceSamples().size()},
+                                {"frames", recorder.frameTimes().size()},
+                                {"samples", result.samples},
+                                {"recorder_bytes", result.recorder_bytes},
+                                {"timings_seconds",
+                                 {{"sensors", result.timings.sensors},
+                                  {"capture", result.timings.capture},
+                                  {"encode", result.timings.encode},
+                                  {"write", result.timings.write}}}};
     writeTextAtomically(dir / "run.json", run.dump(2) + "\n");
     report(options.progress, "write", 1.0);
   }

@@ -17,9 +17,9 @@
 namespace il::scenes {
 
 struct RunOptions {
-  std::filesystem::path output_dir;      ///< empty: write nothing
-  std::optional<std::uint64_t> seed;     ///< overrides the scene's seed
-  bool write_visuals = true;             ///< VTK / VDB files as the scene's `output` says
+  std::filesystem::path output_dir;   ///< empty: write nothing
+  std::optional<std::uint64_t> seed;  ///< overrides the scene's seed
+  bool write_visuals = true;          ///< VTK / VDB files as the scene's `output` says
   ProgressFn progress;
 };
 

@@ -94,8 +94,8 @@ DriverSpec readDriver(ObjectReader r, const std::filesystem::path& sceneDir,
       d.keyframes.push_back(key);
     }
   } else if (d.type == "replay") {
-    d.file = std::filesystem::absolute(sceneDir / r.required<std::string>("file"))
-                 .lexically_normal();
+    d.file =
+        std::filesystem::absolute(sceneDir / r.required<std::string>("file")).lexically_normal();
     r.optional("time_offset_seconds", d.time_offset_seconds);
   } else {
     r.fail("type", "is '" + d.type + "' (valid: rigid, replay)");

@@ -70,7 +70,7 @@ TEST(Recorder, RejectsBadInputWithClearErrors) {
   il::testing::Particles many;
   for (int i = 0; i < 3; ++i) many.add(i, Vec3f(0, 0, 0.5f), Vec3f::Zero());
   EXPECT_THROW(recorder.record(2.0, many.view()), RuntimeFailure);  // 1 + 3 > max 3
-  EXPECT_EQ(recorder.samples().size(), 1u);  // nothing half-recorded
+  EXPECT_EQ(recorder.samples().size(), 1u);                         // nothing half-recorded
 
   ParticleView broken = p.view();
   broken.velocities = {};

@@ -238,8 +238,7 @@ TEST(ReplaySettings, ValidationNamesTheField) {
     s.validate("/drivers/0");
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("/drivers/0/time_offset_seconds"),
-              std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("/drivers/0/time_offset_seconds"), std::string::npos);
   }
   s = {};
   s.time_tolerance_seconds = -1.0;

@@ -222,15 +222,15 @@ TEST(RigidDriverSettings, ValidationNamesTheField) {
   EXPECT_NE(validationMessage(s, "/driver").find("/driver/keyframes/2/time_seconds"),
             std::string::npos);
   s.keyframes[2].time_seconds = 0.5;
-  EXPECT_NE(validationMessage(s, "/drivers/3").find("/drivers/3/keyframes/2"),
-            std::string::npos);
+  EXPECT_NE(validationMessage(s, "/drivers/3").find("/drivers/3/keyframes/2"), std::string::npos);
   s.keyframes[2].time_seconds = std::nan("");
   EXPECT_NE(validationMessage(s, "/driver").find("/driver/keyframes/2/time_seconds"),
             std::string::npos);
 
   s = settingsWith({key(0.0, Vec3f::Zero()), key(1.0, Vec3f::Zero())});
   s.keyframes[1].rotation = Quatf(0.f, 0.f, 0.f, 0.f);
-  EXPECT_NE(validationMessage(s, "/driver").find("/driver/keyframes/1/rotation"), std::string::npos);
+  EXPECT_NE(validationMessage(s, "/driver").find("/driver/keyframes/1/rotation"),
+            std::string::npos);
   s.keyframes[1].rotation = Quatf(2.f, 0.f, 0.f, 0.f);  // not unit, but normalisable: fine
   EXPECT_EQ(validationMessage(s, "/driver"), "");
   s.keyframes[0].translation.x() = INFINITY;

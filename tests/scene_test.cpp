@@ -14,7 +14,8 @@ const std::filesystem::path kDir = std::filesystem::path(IL_TEST_OUTPUT_DIR) / "
 
 std::string minimalScene(const std::string& objectMesh = "builtin:chair") {
   return R"({
-    "object": { "mesh": ")" + objectMesh + R"(" },
+    "object": { "mesh": ")" +
+         objectMesh + R"(" },
     "drivers": [ { "type": "rigid", "mesh": "builtin:sphere",
                    "keyframes": [ { "time_seconds": 0 }, { "time_seconds": 1, "translate": [1, 0, 0] } ] } ]
   })";

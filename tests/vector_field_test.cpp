@@ -46,7 +46,8 @@ constexpr float kR = 2.f;
 
 TEST(AnalyticFlow, RigidRotationIsVorticityOnly) {
   const float omega = 1.5f;
-  const auto d = encodeFlow([&](const Vec3f& x) { return Vec3f(-omega * x.y(), omega * x.x(), 0); });
+  const auto d =
+      encodeFlow([&](const Vec3f& x) { return Vec3f(-omega * x.y(), omega * x.x(), 0); });
   for (std::size_t c = 0; c < d.cells.size(); ++c) {
     EXPECT_NEAR(attr(d, c, Attribute::Vorticity), omega * kR, kTol);
     EXPECT_NEAR(attr(d, c, Attribute::Dilatation), 0.f, kTol);

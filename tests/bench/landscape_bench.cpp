@@ -149,18 +149,23 @@ void BM_EncodeNaiveMap(benchmark::State& state) {
         Vec3f ul, uh;
         const bool hasLo = lo[axis] >= 0 && vectorAt(s, lo[0], lo[1], lo[2], ul);
         const bool hasHi = hi[axis] < res && vectorAt(s, hi[0], hi[1], hi[2], uh);
-        if (hasLo && hasHi) t.col(axis) = (uh - ul) / (2 * h[axis]);
-        else if (hasHi) t.col(axis) = (uh - u) / h[axis];
-        else if (hasLo) t.col(axis) = (u - ul) / h[axis];
+        if (hasLo && hasHi)
+          t.col(axis) = (uh - ul) / (2 * h[axis]);
+        else if (hasHi)
+          t.col(axis) = (uh - u) / h[axis];
+        else if (hasLo)
+          t.col(axis) = (u - ul) / h[axis];
       }
-      const Vec3f centre = sensor.box.min() + (sensor.extent() / res).cwiseProduct(
-                                                  Vec3f(i + 0.5f, j + 0.5f, k + 0.5f));
+      const Vec3f centre =
+          sensor.box.min() +
+          (sensor.extent() / res).cwiseProduct(Vec3f(i + 0.5f, j + 0.5f, k + 0.5f));
       const SurfacePoint sp = World::get().surface.closest(centre);
       const double w = sensor.extent().prod() * std::exp(-std::pow(sp.distance / rsize, 2));
       const FlowAttributes fa = flowAttributes(t);
       const float speed = u.norm();
-      const float values[6] = {fa.tensor, fa.dilatation, fa.shear, fa.vorticity, speed,
-                               speed > 0 ? u.dot(sp.normal) / speed : 0.f};
+      const float values[6] = {fa.tensor, fa.dilatation,
+                               fa.shear,  fa.vorticity,
+                               speed,     speed > 0 ? u.dot(sp.normal) / speed : 0.f};
       for (int a = 0; a < kAttributeCount; ++a) {
         const float m = mapAttribute(Attribute(a), values[a], settings);
         hist[a * bins + std::min(static_cast<int>(m * bins), bins - 1)] += w;
