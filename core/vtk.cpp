@@ -87,16 +87,14 @@ void checkFields(const std::filesystem::path& path, const std::vector<Field>& fi
   }
 }
 
+// Fields go into one FIELD block per section: VTK's legacy readers load every FIELD array
+// by default, whereas of several SCALARS sections they load only the first unless told to.
 void writeFields(std::ostream& out, const std::vector<Field>& fields, std::size_t count,
                  const char* section) {
   if (fields.empty()) return;
-  out << section << " " << count << "\n";
+  out << section << " " << count << "\nFIELD FieldData " << fields.size() << "\n";
   for (const Field& field : fields) {
-    if (field.components == 1) {
-      out << "SCALARS " << field.name << " float 1\nLOOKUP_TABLE default\n";
-    } else {
-      out << "VECTORS " << field.name << " float\n";
-    }
+    out << field.name << " " << field.components << " " << count << " float\n";
     {
       BigEndianWriter<float> w(out);
       for (const float v : field.values) w.put(v);

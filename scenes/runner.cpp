@@ -16,6 +16,7 @@
 #include "drivers/rigid_driver.h"
 #include "landscape/field_export.h"
 #include "landscape/signature_io.h"
+#include "landscape/signature_plot.h"
 
 namespace il::scenes {
 namespace {
@@ -188,6 +189,7 @@ RunResult runScene(const Scene& scene, const RunOptions& options) {
     landscape::writeSignatureJson(dir / "signature.sig.json", sig);
     landscape::writeSignatureBinary(dir / "signature.sig", sig);
     if (visuals) {
+      landscape::writeSignatureSvg(dir / "signature.svg", sig);
       if (scene.output.object_vtk) vtk::writeMesh(dir / "object.vtk", object);
       if (scene.output.sensors_vtk) writeSensors(dir / "sensors.vtk", recorder);
       if (scene.output.trajectories_vtk) writeTrajectories(dir / "trajectories.vtk", recorder);

@@ -99,10 +99,10 @@ TEST(VtkWriter, MeshWithScalarAndVectorPointFields) {
   EXPECT_EQ(r.line(), "POLYGONS 2 8");
   EXPECT_EQ(r.ints(8), (std::vector<std::int32_t>{3, 0, 1, 2, 3, 1, 3, 2}));
   EXPECT_EQ(r.line(), "POINT_DATA 4");
-  EXPECT_EQ(r.line(), "SCALARS rho float 1");
-  EXPECT_EQ(r.line(), "LOOKUP_TABLE default");
+  EXPECT_EQ(r.line(), "FIELD FieldData 2");
+  EXPECT_EQ(r.line(), "rho 1 4 float");
   EXPECT_EQ(r.floats(4), (std::vector<float>{1.f, 2.f, 3.f, -4.5f}));
-  EXPECT_EQ(r.line(), "VECTORS velocity float");
+  EXPECT_EQ(r.line(), "velocity 3 4 float");
   EXPECT_EQ(r.floats(12)[11], -8.f);
   EXPECT_TRUE(r.atEnd());
 }
@@ -132,8 +132,8 @@ TEST(VtkWriter, PointsAsVertices) {
   EXPECT_EQ(r.line(), "VERTICES 3 6");
   EXPECT_EQ(r.ints(6), (std::vector<std::int32_t>{1, 0, 1, 1, 1, 2}));
   EXPECT_EQ(r.line(), "POINT_DATA 3");
-  EXPECT_EQ(r.line(), "SCALARS id float 1");
-  EXPECT_EQ(r.line(), "LOOKUP_TABLE default");
+  EXPECT_EQ(r.line(), "FIELD FieldData 1");
+  EXPECT_EQ(r.line(), "id 1 3 float");
   EXPECT_EQ(r.floats(3), (std::vector<float>{7, 8, 9}));
   EXPECT_TRUE(r.atEnd());
 }
@@ -152,14 +152,14 @@ TEST(VtkWriter, PolylinesWithPointAndLineFields) {
   EXPECT_EQ(r.line(), "LINES 2 7");
   EXPECT_EQ(r.ints(7), (std::vector<std::int32_t>{3, 0, 1, 2, 2, 3, 4}));
   EXPECT_EQ(r.line(), "POINT_DATA 5");
-  EXPECT_EQ(r.line(), "SCALARS time float 1");
-  EXPECT_EQ(r.line(), "LOOKUP_TABLE default");
+  EXPECT_EQ(r.line(), "FIELD FieldData 1");
+  EXPECT_EQ(r.line(), "time 1 5 float");
   EXPECT_EQ(r.floats(5)[2], 2.f);
   EXPECT_EQ(r.line(), "CELL_DATA 2");
-  EXPECT_EQ(r.line(), "SCALARS speed float 1");
-  EXPECT_EQ(r.line(), "LOOKUP_TABLE default");
+  EXPECT_EQ(r.line(), "FIELD FieldData 2");
+  EXPECT_EQ(r.line(), "speed 1 2 float");
   EXPECT_EQ(r.floats(2), (std::vector<float>{2.5f, 3.5f}));
-  EXPECT_EQ(r.line(), "VECTORS dir float");
+  EXPECT_EQ(r.line(), "dir 3 2 float");
   EXPECT_EQ(r.floats(6)[4], 1.f);
   EXPECT_TRUE(r.atEnd());
 }
@@ -187,8 +187,8 @@ TEST(VtkWriter, BoxesAsVoxels) {
   EXPECT_EQ(r.line(), "CELL_TYPES 2");
   EXPECT_EQ(r.ints(2), (std::vector<std::int32_t>{11, 11}));
   EXPECT_EQ(r.line(), "CELL_DATA 2");
-  EXPECT_EQ(r.line(), "SCALARS level float 1");
-  EXPECT_EQ(r.line(), "LOOKUP_TABLE default");
+  EXPECT_EQ(r.line(), "FIELD FieldData 1");
+  EXPECT_EQ(r.line(), "level 1 2 float");
   EXPECT_EQ(r.floats(2), (std::vector<float>{3, 4}));
   EXPECT_TRUE(r.atEnd());
 }
