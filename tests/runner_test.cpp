@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 
 #include <tbb/global_control.h>
@@ -70,6 +71,30 @@ TEST(Runner, DifferentSeedsOrScenesGiveDifferentSignatures) {
   options.seed.reset();
   const RunResult c = runScene(fast, options);
   EXPECT_GT(landscape::distance(a.signature, c.signature), 0.0);
+}
+
+}  // namespace
+}  // namespace il::scenes
+
+namespace il::scenes {
+namespace {
+
+/// The paper's speed experiment: the same sweep at 1x and 2x is told apart by time-variant
+/// signatures (cells keep speed) and nearly merged by normalized ones (direction only).
+TEST(Runner, TimeVariantSignaturesSeparateSpeedsNormalizedOnesDoNot) {
+  double d[2];
+  for (auto mode : {landscape::FieldMode::TimeVariant, landscape::FieldMode::Normalized}) {
+    Scene slow = quickScene();
+    slow.capture.duration_seconds = 4.0;
+    slow.encoder.field_mode = mode;
+    Scene fast = slow;
+    for (auto& k : fast.drivers[0].keyframes) k.time_seconds *= 0.5;
+    fast.capture.duration_seconds = 2.0;
+    const RunResult a = runScene(slow, {}), b = runScene(fast, {});
+    d[mode == landscape::FieldMode::Normalized] = landscape::distance(a.signature, b.signature);
+  }
+  EXPECT_GT(d[0], 3.0 * d[1]) << "time-variant " << d[0] << ", normalized " << d[1];
+  std::printf("distance(1x, 2x): time-variant %.4f, normalized %.4f\n", d[0], d[1]);
 }
 
 }  // namespace
