@@ -6,58 +6,19 @@
 #include <numbers>
 
 #include "core/error.h"
+#include "scenes/procedural.h"
 #include "core/surface_sampling.h"
 
 namespace il::landscape {
 namespace {
 
-/// UV sphere; enough rings that its area is within 1% of 4 pi r^2.
+/// UV sphere; 48 rings of 96 segments by default, enough that its area is within 1 % of
+/// 4 pi r^2.
 TriangleMesh makeSphere(float radius, int rings = 48, int segments = 96) {
-  TriangleMesh mesh;
-  for (int i = 0; i <= rings; ++i) {
-    const double theta = std::numbers::pi * i / rings;
-    for (int j = 0; j < segments; ++j) {
-      const double phi = 2.0 * std::numbers::pi * j / segments;
-      mesh.vertices.emplace_back(float(radius * std::sin(theta) * std::cos(phi)),
-                                 float(radius * std::sin(theta) * std::sin(phi)),
-                                 float(radius * std::cos(theta)));
-    }
-  }
-  auto at = [&](int i, int j) { return std::uint32_t(i * segments + (j % segments)); };
-  for (int i = 0; i < rings; ++i) {
-    for (int j = 0; j < segments; ++j) {
-      mesh.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
-      mesh.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
-    }
-  }
-  return mesh;
+  return scenes::makeSphere(radius, segments, rings);
 }
 
-/// Axis-aligned box as 12 triangles.
-void appendBox(TriangleMesh& mesh, const Vec3f& lo, const Vec3f& hi) {
-  const auto base = std::uint32_t(mesh.vertices.size());
-  for (int k = 0; k < 8; ++k) {
-    mesh.vertices.emplace_back(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(),
-                               k & 4 ? hi.z() : lo.z());
-  }
-  const std::uint32_t faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
-                                     {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-  for (const auto& f : faces) {
-    mesh.triangles.push_back({base + f[0], base + f[1], base + f[2]});
-    mesh.triangles.push_back({base + f[0], base + f[2], base + f[3]});
-  }
-}
-
-/// A chair of boxes, about 1 x 1.45 x 1 units: seat, four legs, back rest.
-TriangleMesh makeChair() {
-  TriangleMesh mesh;
-  appendBox(mesh, {-0.5f, 0.40f, -0.5f}, {0.5f, 0.5f, 0.5f});
-  for (float x : {-0.5f, 0.42f}) {
-    for (float z : {-0.5f, 0.42f}) appendBox(mesh, {x, -0.05f, z}, {x + 0.08f, 0.40f, z + 0.08f});
-  }
-  appendBox(mesh, {-0.5f, 0.5f, -0.5f}, {0.5f, 1.4f, -0.42f});
-  return mesh;
-}
+using scenes::makeChair;
 
 void expectAllPairsFartherThan(const std::vector<Vec3f>& samples, float c) {
   const float c2 = c * c;
