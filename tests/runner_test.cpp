@@ -9,6 +9,7 @@
 #include <tbb/global_control.h>
 
 #include "core/atomic_file.h"
+#include "drivers/trajectory_file.h"
 #include "landscape/signature_io.h"
 
 namespace il::scenes {
@@ -95,6 +96,42 @@ TEST(Runner, TimeVariantSignaturesSeparateSpeedsNormalizedOnesDoNot) {
   }
   EXPECT_GT(d[0], 3.0 * d[1]) << "time-variant " << d[0] << ", normalized " << d[1];
   std::printf("distance(1x, 2x): time-variant %.4f, normalized %.4f\n", d[0], d[1]);
+}
+
+}  // namespace
+}  // namespace il::scenes
+
+namespace il::scenes {
+namespace {
+
+/// Round trip through a file: a rigid capture written as a trajectory file and replayed by
+/// a scene's replay driver gives the same signature as the rigid driver itself.
+TEST(Runner, ReplayOfAWrittenTrajectoryReproducesTheSignature) {
+  const Scene rigid = quickScene();
+  const auto trajectory = kDir / "sweep.iltraj";
+  {
+    auto driver = makeDrivers(rigid, rigid.seed);
+    drivers::TrajectoryWriter writer(trajectory);
+    writer.writeFrame(0.0, driver->particles());
+    for (int k = 1; k <= 80; ++k) {
+      driver->advance(k * 0.025 - driver->timeSeconds());
+      writer.writeFrame(k * 0.025, driver->particles());
+    }
+  }
+  std::string text = readFile(rigid.source);
+  const auto begin = text.find("\"drivers\"");
+  const auto end = text.find("\"capture\"");
+  text.replace(begin, end - begin,
+               "\"drivers\": [{\"type\": \"replay\", \"file\": \"" + trajectory.string() +
+                   "\"}],\n  ");
+  writeTextAtomically(kDir / "replay.json", text);
+  Scene replay = loadScene(kDir / "replay.json");
+  replay.capture.duration_seconds = rigid.capture.duration_seconds;
+
+  const RunResult a = runScene(rigid, {}), b = runScene(replay, {});
+  EXPECT_EQ(a.samples, b.samples);
+  EXPECT_EQ(landscape::distance(a.signature, b.signature), 0.0);
+  EXPECT_NE(a.signature.scene_hash, b.signature.scene_hash);
 }
 
 }  // namespace
