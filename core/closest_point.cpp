@@ -486,7 +486,7 @@ SurfacePoint SurfaceQuery::closest(const Vec3f& query) const {
       if (m < bestFast2) {
         bestFast2 = m;
         const float reach = std::sqrt(m) + slack;
-        keep2 = reach * reach;
+        keep2 = std::max(reach * reach, m);  // the best lane itself always gets settled
       }
       for (std::uint32_t lane = 0; lane < packet.count; ++lane) {
         if (!(d[lane] <= keep2)) continue;

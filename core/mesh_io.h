@@ -9,12 +9,16 @@
 
 namespace il {
 
-/// @brief Loads a mesh from OBJ (tinyobjloader), PLY, OFF or STL (OpenMesh).
+/// @brief Loads a mesh from OBJ (tinyobjloader), PLY (ascii or binary), OFF (ascii or
+/// Geomview binary) or STL (ascii or binary); the extension, in any case, picks the format.
 ///
 /// Polygons are fan-triangulated. Non-manifold input (triangle soups) is kept whole: no face
-/// is dropped. The result is validated (see TriangleMesh::validate).
-/// @throw IoError when the file is missing, unreadable or of an unknown extension.
-/// @throw DataError when the file holds no usable triangles or non-finite coordinates.
+/// is dropped and the file's vertex order is kept (STL corners are welded where bit-equal).
+/// The result is validated (see TriangleMesh::validate).
+/// @throw IoError when the file is missing, unreadable, malformed or truncated, or of an
+///        unknown extension.
+/// @throw DataError when the file is empty or holds no usable triangles, a face has fewer
+///        than 3 corners, an index is out of range, or a coordinate is not finite.
 TriangleMesh loadMesh(const std::filesystem::path& path);
 
 /// @brief Writes a binary PLY with optional per-vertex scalar and RGB colour, atomically.

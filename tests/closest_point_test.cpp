@@ -140,7 +140,11 @@ void expectMatchesBruteForce(const TriangleMesh& mesh, float lo, float hi, std::
     const SurfacePoint slow = closestPointBruteForce(mesh, q);
     ASSERT_NEAR(fast.distance, slow.distance, 1e-5f * std::max(slow.distance, 1e-3f))
         << "query " << i;
-    ASSERT_LT((fast.point - slow.point).norm(), 1e-5f) << "query " << i;
+    // SurfaceQuery settles near-ties exactly, so even where two triangles are almost
+    // equally close (a sphere seen from inside) it picks the reference's triangle.
+    ASSERT_EQ(fast.triangle, slow.triangle) << "query " << i;
+    ASSERT_EQ(fast.point, slow.point) << "query " << i;
+    ASSERT_EQ(fast.normal, slow.normal) << "query " << i;
     ASSERT_NEAR(fast.distance, (q - fast.point).norm(), 1e-5f);
     ASSERT_GT(mesh.triangleArea(fast.triangle), 0.f) << "a degenerate triangle was returned";
     // The point lies on the reported triangle.
@@ -164,6 +168,22 @@ TEST(SurfaceQuery, RandomSoupMatchesBruteForce) {
 TEST(SurfaceQuery, SphereMatchesBruteForce) {
   const TriangleMesh sphere = unitSphere(3);  // 1280 triangles
   expectMatchesBruteForce(sphere, -1.5f, 1.5f, 13);
+}
+
+TEST(SurfaceQuery, MeshFarFromTheOriginMatchesBruteForce) {
+  // Coordinates around 1000 leave float ~1e-4 of resolution: the ranking slack must grow
+  // with them for the answer to stay the reference's.
+  TriangleMesh soup = randomSoup(1500, 51);
+  soup.transform(Affine3f(Eigen::Translation3f(1000.f, -500.f, 250.f)));
+  const SurfaceQuery query(soup);
+  Rng rng(52);
+  for (int i = 0; i < 3000; ++i) {
+    const Vec3f q = Vec3f(1000.f, -500.f, 250.f) + randomPoint(rng, -0.5f, 1.5f);
+    const SurfacePoint fast = query.closest(q);
+    const SurfacePoint slow = closestPointBruteForce(soup, q);
+    ASSERT_EQ(fast.triangle, slow.triangle) << "query " << i;
+    ASSERT_EQ(fast.point, slow.point) << "query " << i;
+  }
 }
 
 TEST(SurfaceQuery, PointsOnTheSurface) {

@@ -181,6 +181,67 @@ TEST(LoadMesh, OffSoupKeepsEveryFace) {
   expectSoup(loadMesh(writeFile("soup.off", soupOff())));
 }
 
+std::string soupOffBinary() {
+  // Geomview binary OFF: big-endian int32 counts, float32 vertices, then per face its size,
+  // the indices and a colour count.
+  std::string s = "OFF BINARY\n";
+  append(s, static_cast<std::int32_t>(kSoupVertices.size()), true);
+  append(s, static_cast<std::int32_t>(kSoupFaces.size()), true);
+  append(s, std::int32_t{0}, true);
+  for (const Vec3f& v : kSoupVertices) {
+    for (int a = 0; a < 3; ++a) append(s, v[a], true);
+  }
+  for (const auto& f : kSoupFaces) {
+    append(s, std::int32_t{3}, true);
+    for (const std::uint32_t i : f) append(s, static_cast<std::int32_t>(i), true);
+    append(s, std::int32_t{0}, true);
+  }
+  return s;
+}
+
+TEST(LoadMesh, OffBinarySoupKeepsEveryFace) {
+  expectSoup(loadMesh(writeFile("soup_binary.off", soupOffBinary())));
+}
+
+TEST(LoadMesh, OffHeaderVariants) {
+  std::string body = soupOff().substr(4);  // counts line onwards
+  // ModelNet writes the first count glued to the keyword; the keyword itself is optional.
+  expectSoup(loadMesh(writeFile("glued.off", "OFF" + body)));
+  expectSoup(loadMesh(writeFile("no_keyword.off", body)));
+  // Comments, blank lines, counts on the keyword line, and per-vertex colours.
+  std::string coff = "# made by hand\nCOFF 6 6 0\n\n";
+  for (const Vec3f& v : kSoupVertices) {
+    coff += std::to_string(v.x()) + " " + std::to_string(v.y()) + " " + std::to_string(v.z()) +
+            " 255 0 0 255\n";
+  }
+  for (const auto& f : kSoupFaces) {
+    coff += "3 " + std::to_string(f[0]) + " " + std::to_string(f[1]) + " " + std::to_string(f[2]) +
+            "  # face\n";
+  }
+  expectSoup(loadMesh(writeFile("coloured.off", coff)));
+}
+
+TEST(LoadMesh, PlyWithExtraPropertiesAndElements) {
+  // Double coordinates, extra vertex and face properties, an unrelated element in between,
+  // uint8/uint32 list types, CRLF line ends: only x, y, z and vertex_index matter.
+  std::string ply =
+      "ply\r\nformat ascii 1.0\r\ncomment extra\r\nelement vertex 6\r\nproperty double x\r\n"
+      "property double y\r\nproperty double z\r\nproperty list uchar float uv\r\n"
+      "property uchar red\r\nelement material 1\r\nproperty float shine\r\n"
+      "element face 6\r\nproperty int flags\r\nproperty list uint8 uint32 vertex_index\r\n"
+      "end_header\r\n";
+  for (const Vec3f& v : kSoupVertices) {
+    ply += std::to_string(v.x()) + " " + std::to_string(v.y()) + " " + std::to_string(v.z()) +
+           " 2 0.5 0.25 7\r\n";
+  }
+  ply += "0.75\r\n";
+  for (const auto& f : kSoupFaces) {
+    ply += "9 3 " + std::to_string(f[0]) + " " + std::to_string(f[1]) + " " + std::to_string(f[2]) +
+           "\r\n";
+  }
+  expectSoup(loadMesh(writeFile("extra_properties.ply", ply)));
+}
+
 TEST(LoadMesh, StlSoupKeepsEveryFace) {
   // STL stores corners, not shared vertices; bit-identical corners are welded in first-use
   // order, which for this soup happens to be the order of kSoupVertices.
@@ -279,7 +340,14 @@ TEST(LoadMeshErrors, EmptyFile) {
 
 TEST(LoadMeshErrors, NanVertex) {
   expectError<DataError>(writeFile("nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n"),
+                         "vertex 1 has a non-finite coordinate");
+  expectError<DataError>(writeFile("inf.obj", "v 0 0 0\nv 1e999 0 0\nv 0 1 0\nf 1 2 3\n"),
                          "non-finite");
+  expectError<DataError>(
+      writeFile("nan_ascii.ply", asciiPlyHeader(3, 1) + "0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n"),
+      "vertex 1 has a non-finite coordinate");
+  expectError<DataError>(writeFile("nan.off", "OFF\n3 1 0\n0 0 0\n0 nan 0\n0 1 0\n3 0 1 2\n"),
+                         "vertex 1 has a non-finite coordinate");
   std::vector<Vec3f> vertices = kSoupVertices;
   vertices[2].z() = std::numeric_limits<float>::quiet_NaN();
   expectError<DataError>(writeFile("nan.ply", binaryPly(vertices, soupFaceLists(), false)),
@@ -302,7 +370,7 @@ TEST(LoadMeshErrors, BadIndex) {
 }
 
 TEST(LoadMeshErrors, MalformedFiles) {
-  expectError<IoError>(writeFile("garbage.ply", "this is not a ply file\n"), "cannot parse");
+  expectError<IoError>(writeFile("garbage.ply", "this is not a ply file\n"), "not a PLY file");
   expectError<IoError>(writeFile("garbage.stl", "this is not an stl file\n"), "not an STL");
   expectError<IoError>(writeFile("bad_number.obj", "v 0 0 0\nv 1 zero 0\nv 0 1 0\nf 1 2 3\n"),
                        "cannot parse vertex coordinate 'zero'");
@@ -311,6 +379,32 @@ TEST(LoadMeshErrors, MalformedFiles) {
       "outer loop");
   expectError<DataError>(writeFile("two_corners.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n"),
                          "face 0 has 2 vertices");
+}
+
+TEST(LoadMeshErrors, TruncatedOrOverlongFilesFail) {
+  // A reader that does not check its input would invent faces here (OpenMesh 9's ASCII
+  // readers do): the file must fail, naming itself, never load with made-up triangles.
+  const std::string ascii = soupPlyAscii();
+  expectError<IoError>(writeFile("truncated_ascii.ply", ascii.substr(0, ascii.size() - 8)),
+                       "ends early");
+  const std::string binary = binaryPly(kSoupVertices, soupFaceLists(), false);
+  expectError<IoError>(writeFile("truncated_binary.ply", binary.substr(0, binary.size() - 5)),
+                       "ends early");
+  expectError<IoError>(writeFile("overlong.ply", ascii + "3 0 1 2\n"), "after the last");
+  const std::string off = soupOff();
+  expectError<IoError>(writeFile("truncated.off", off.substr(0, off.size() - 8)),
+                       "ends early in face 5");
+  expectError<IoError>(writeFile("overlong.off", off + "3 0 1 2\n"), "after the last");
+  const std::string offBinary = soupOffBinary();
+  expectError<IoError>(writeFile("truncated_binary.off", offBinary.substr(0, offBinary.size() - 6)),
+                       "ends early");
+  const std::string stl = soupStlBinary();
+  // One byte short, although the header starts with "solid" like ASCII STL.
+  expectError<IoError>(writeFile("truncated_binary.stl", stl.substr(0, stl.size() - 1)),
+                       "needs 384 bytes, the file has 383");
+  expectError<IoError>(
+      writeFile("bad_token.ply", asciiPlyHeader(3, 1) + "0 0 0\n1 0 0\n0 1 0\n3 0 x 2\n"),
+      "cannot parse 'x' in face 0");
 }
 
 TEST(SavePly, RoundTripWithScalarsAndColours) {
