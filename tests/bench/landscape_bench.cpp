@@ -139,14 +139,14 @@ void BM_EncodeNaiveMap(benchmark::State& state) {
       const Sensor& sensor = sensors[s];
       const float rsize = sensor.size();
       const Vec3f h = sensor.extent() / res / rsize;
-      Vec3f u;
+      Vec3f u = Vec3f::Zero();
       vectorAt(s, i, j, k, u);
       Mat3f t = Mat3f::Zero();
       for (int axis = 0; axis < 3; ++axis) {
         int lo[3] = {i, j, k}, hi[3] = {i, j, k};
         --lo[axis];
         ++hi[axis];
-        Vec3f ul, uh;
+        Vec3f ul = Vec3f::Zero(), uh = Vec3f::Zero();
         const bool hasLo = lo[axis] >= 0 && vectorAt(s, lo[0], lo[1], lo[2], ul);
         const bool hasHi = hi[axis] < res && vectorAt(s, hi[0], hi[1], hi[2], uh);
         if (hasLo && hasHi)
