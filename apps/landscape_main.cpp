@@ -63,7 +63,12 @@ landscape::AttributeWeights parseWeights(const std::string& text) {
     if (eq == std::string::npos) {
       throw ConfigError("--weights: '" + item + "' is not name=value");
     }
-    const auto a = landscape::attributeFromName(item.substr(0, eq));
+    landscape::Attribute a;
+    try {
+      a = landscape::attributeFromName(item.substr(0, eq));
+    } catch (const ConfigError& e) {
+      throw ConfigError(std::string("--weights: ") + e.what());
+    }
     try {
       std::size_t used = 0;
       const std::string value = item.substr(eq + 1);

@@ -16,3 +16,8 @@ endforeach()
 if(IL_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# The CLI as a user runs it (exit codes, messages, files); see tests/cli_test.sh.
+add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:landscape>
+                          ${CMAKE_CURRENT_BINARY_DIR}/output/cli)
+set_tests_properties(cli PROPERTIES TIMEOUT 300)
