@@ -43,13 +43,10 @@ printf '{"object": {"mesh": "builtin:chair"}, "drivers": [{"type": "rigid", "mes
 expect_error "unknown key" "/drivers/0/keyframes/0/scale: unknown key" run "$out/typo.json" -o "$out/x"
 printf '{"object": {"mesh": "missing.obj"}, "drivers": [{"type": "rigid", "mesh": "builtin:box", "keyframes": [{"time_seconds": 0}]}]}' > "$out/nomesh.json"
 expect_error "missing mesh" "missing.obj: no such file" run "$out/nomesh.json" -o "$out/x"
-python3 -c "
-import json,sys
-j=json.load(open(sys.argv[1])); j['settings']['bins']=8
-for s in j['spans']:
-    for k in s['histograms']: s['histograms'][k]=s['histograms'][k][:8]
-json.dump(j,open(sys.argv[2],'w'))" "$out/t1/signature.sig.json" "$out/bins8.sig.json" 2>/dev/null \
-  && expect_error "incomparable signatures" "bins differs" compare "$out/t1/signature.sig" "$out/bins8.sig.json"
+scenes_dir="$(dirname "$0")/../scenes/library"
+sed 's/"bins": 16/"bins": 8/' "$scenes_dir/sweep_chair.json" > "$out/bins8.json"
+"$bin" run "$out/bins8.json" -o "$out/bins8" -q --no-visuals > /dev/null
+expect_error "incomparable signatures" "bins differs" compare "$out/t1/signature.sig" "$out/bins8/signature.sig"
 expect_error "bad weights" "--weights" compare "$out/t1/signature.sig" "$out/t1/signature.sig" --weights speed=2
 expect_error "garbage signature" "not valid JSON" info "$out/err"
 
