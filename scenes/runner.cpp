@@ -27,12 +27,6 @@ double secondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-Quatf quaternionFromDegrees(const std::array<double, 3>& deg) {
-  TransformSpec t;
-  t.rotate_deg = deg;
-  return Quatf(t.matrix().rotation());
-}
-
 std::unique_ptr<drivers::MotionDriver> makeDriver(const Scene& scene, std::size_t index,
                                                   std::uint64_t seed) {
   const DriverSpec& spec = scene.drivers[index];
@@ -46,7 +40,7 @@ std::unique_ptr<drivers::MotionDriver> makeDriver(const Scene& scene, std::size_
       key.translation =
           Vec3f(static_cast<float>(k.translate[0]), static_cast<float>(k.translate[1]),
                 static_cast<float>(k.translate[2]));
-      key.rotation = quaternionFromDegrees(k.rotate_deg);
+      key.rotation = rotationFromDegrees(k.rotate_deg);
       settings.keyframes.push_back(key);
     }
     try {

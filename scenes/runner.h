@@ -45,7 +45,8 @@ void capture(drivers::MotionDriver& driver, landscape::Recorder& recorder,
 
 /// @brief Runs the whole pipeline and writes, under `options.output_dir`:
 /// signature.sig.json, signature.sig, run.json (timings; the only non-deterministic file)
-/// and, when asked, signature.svg, object.vtk, sensors.vtk, trajectories.vtk, fields.vdb, sensor_index.vdb.
+/// and, when asked, signature.svg, object.vtk, sensors.vtk, trajectories.vtk, fields.vdb,
+/// sensor_index.vdb.
 RunResult runScene(const Scene& scene, const RunOptions& options);
 
 }  // namespace il::scenes

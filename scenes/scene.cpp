@@ -63,14 +63,6 @@ void readMesh(ObjectReader& r, MeshSpec& m, const std::filesystem::path& sceneDi
   }
 }
 
-Quatf rotationFromDegrees(const std::array<double, 3>& deg) {
-  const double k = std::numbers::pi / 180.0;
-  const Eigen::Quaterniond q = Eigen::AngleAxisd(deg[2] * k, Eigen::Vector3d::UnitZ()) *
-                               Eigen::AngleAxisd(deg[1] * k, Eigen::Vector3d::UnitY()) *
-                               Eigen::AngleAxisd(deg[0] * k, Eigen::Vector3d::UnitX());
-  return q.cast<float>();
-}
-
 DriverSpec readDriver(ObjectReader r, const std::filesystem::path& sceneDir,
                       const std::string& file) {
   DriverSpec d;
@@ -115,6 +107,14 @@ void validateIn(const Settings& s, const std::string& path, const std::string& f
 }
 
 }  // namespace
+
+Quatf rotationFromDegrees(const std::array<double, 3>& deg) {
+  const double k = std::numbers::pi / 180.0;
+  const Eigen::Quaterniond q = Eigen::AngleAxisd(deg[2] * k, Eigen::Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(deg[1] * k, Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(deg[0] * k, Eigen::Vector3d::UnitX());
+  return q.cast<float>();
+}
 
 Affine3f TransformSpec::matrix() const {
   Affine3f m = Affine3f::Identity();

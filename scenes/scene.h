@@ -21,6 +21,9 @@
 
 namespace il::scenes {
 
+/// Rotation about x, then y, then z (extrinsic), angles in degrees.
+Quatf rotationFromDegrees(const std::array<double, 3>& deg);
+
 /// Placement of a mesh: scale, then rotate (x, then y, then z, degrees), then translate.
 struct TransformSpec {
   std::array<double, 3> translate{0, 0, 0};
