@@ -6,6 +6,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
 #include "core/error.h"
@@ -129,28 +130,50 @@ EncodeResult encode(const Recorder& recorder, const SurfaceQuery& surface,
 
   // Stable counting sort by sensor into compact records (frame, cell, velocity): within a
   // sensor, samples stay in time order, and the per-sensor pass below reads contiguous
-  // memory instead of gathering 40-byte samples from all over the store.
+  // memory instead of gathering 40-byte samples from all over the store. Parallel over
+  // fixed-size chunks: each chunk counts its sensors, chunk c of sensor s then writes after
+  // chunks 0..c-1 of s, so the layout does not depend on the number of threads.
   report(progress, "encode", 0.0);
-  std::vector<std::uint32_t> offsets(sensors.size() + 1, 0);
-  for (const TrajectorySample& s : samples) ++offsets[s.sensor + 1];
+  constexpr std::size_t kChunk = 1 << 16;
+  const std::size_t sensorCount = sensors.size();
+  const std::size_t chunks = (samples.size() + kChunk - 1) / kChunk;
+  std::vector<std::uint32_t> cursor(chunks * sensorCount, 0);  // [chunk][sensor]
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, chunks), [&](const auto& r) {
+    for (std::size_t c = r.begin(); c < r.end(); ++c) {
+      std::uint32_t* count = cursor.data() + c * sensorCount;
+      for (std::size_t i = c * kChunk; i < std::min(samples.size(), (c + 1) * kChunk); ++i) {
+        ++count[samples[i].sensor];
+      }
+    }
+  });
+  std::vector<std::uint32_t> offsets(sensorCount + 1, 0);
   std::vector<std::int32_t> active;
-  for (std::size_t i = 0; i < sensors.size(); ++i) {
-    if (offsets[i + 1] > 0) active.push_back(static_cast<std::int32_t>(i));
-    offsets[i + 1] += offsets[i];
+  for (std::size_t s = 0; s < sensorCount; ++s) {
+    std::uint32_t running = offsets[s];
+    for (std::size_t c = 0; c < chunks; ++c) {
+      const std::uint32_t n = cursor[c * sensorCount + s];
+      cursor[c * sensorCount + s] = running;
+      running += n;
+    }
+    offsets[s + 1] = running;
+    if (running > offsets[s]) active.push_back(static_cast<std::int32_t>(s));
   }
   std::vector<BinnedSample> binned(samples.size());
-  {
-    std::vector<std::uint32_t> cursor(offsets.begin(), offsets.end() - 1);
-    for (const TrajectorySample& s : samples) {
-      const Sensor& sensor = sensors[s.sensor];
-      const Vec3f cellSize = sensor.extent() / static_cast<float>(res);
-      Vec3i ijk = ((s.position - sensor.box.min()).cwiseQuotient(cellSize)).cast<int>();
-      // The lookup put the sample in this box; clamping only absorbs float rounding at the
-      // box's upper faces.
-      ijk = ijk.cwiseMax(0).cwiseMin(res - 1);
-      binned[cursor[s.sensor]++] = {s.frame, (ijk.z() * res + ijk.y()) * res + ijk.x(), s.velocity};
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, chunks), [&](const auto& r) {
+    for (std::size_t c = r.begin(); c < r.end(); ++c) {
+      std::uint32_t* next = cursor.data() + c * sensorCount;
+      for (std::size_t i = c * kChunk; i < std::min(samples.size(), (c + 1) * kChunk); ++i) {
+        const TrajectorySample& s = samples[i];
+        const Sensor& sensor = sensors[s.sensor];
+        const Vec3f cellSize = sensor.extent() / static_cast<float>(res);
+        Vec3i ijk = ((s.position - sensor.box.min()).cwiseQuotient(cellSize)).cast<int>();
+        // The lookup put the sample in this box; clamping only absorbs float rounding at
+        // the box's upper faces.
+        ijk = ijk.cwiseMax(0).cwiseMin(res - 1);
+        binned[next[s.sensor]++] = {s.frame, (ijk.z() * res + ijk.y()) * res + ijk.x(), s.velocity};
+      }
     }
-  }
+  });
   if (keepFields) result.fields.resize(active.size());
 
   tbb::enumerable_thread_specific<Scratch> scratchPool([res] { return Scratch(res); });
