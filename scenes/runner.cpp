@@ -139,6 +139,7 @@ void capture(drivers::MotionDriver& driver, landscape::Recorder& recorder,
     recorder.record(t, driver.particles());
     report(progress, "capture", static_cast<double>(k) / static_cast<double>(frames));
   }
+  report(progress, "capture", 1.0);  // also when the driver finished early
 }
 
 RunResult runScene(const Scene& scene, const RunOptions& options) {
