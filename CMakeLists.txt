@@ -40,6 +40,7 @@ function(il_add_module name)
 endfunction()
 
 add_subdirectory(core)
+add_subdirectory(sph)
 add_subdirectory(drivers)
 add_subdirectory(landscape)
 add_subdirectory(scenes)

@@ -1,0 +1,115 @@
+#pragma once
+/// @file
+/// @brief SPH smoothing kernels in 3D, each carrying its support radius.
+///
+/// Both kernels are written in terms of the support radius h (W = 0 for |r| >= h), the
+/// SPlisHSPlasH convention, so that `support_factor * particle_radius` is h directly.
+
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <string_view>
+
+#include "core/types.h"
+
+namespace il::sph {
+
+/// @brief Cubic spline kernel (Monaghan 1992) with compact support h, 3D normalisation
+/// 8/(pi h^3) as in SPlisHSPlasH.
+class CubicSplineKernel {
+ public:
+  /// @param supportRadiusMetres h > 0.
+  explicit CubicSplineKernel(float supportRadiusMetres)
+      : h_(supportRadiusMetres),
+        k_(static_cast<float>(8.0 / (std::numbers::pi * double(h_) * h_ * h_))),
+        l_(static_cast<float>(48.0 / (std::numbers::pi * double(h_) * h_ * h_))) {}
+
+  float supportRadius() const { return h_; }
+
+  /// Kernel value at distance r (metres), units 1/m^3.
+  float W(float r) const {
+    const float q = r / h_;
+    if (q >= 1.f) return 0.f;
+    if (q <= 0.5f) return k_ * (6.f * q * q * (q - 1.f) + 1.f);
+    const float f = 1.f - q;
+    return k_ * 2.f * f * f * f;
+  }
+  float W(const Vec3f& r) const { return W(r.norm()); }
+  float W0() const { return k_; }
+
+  /// Gradient with respect to x_i of W(x_i - x_j), r = x_i - x_j; units 1/m^4.
+  Vec3f gradW(const Vec3f& r) const {
+    const float rl = r.norm();
+    const float q = rl / h_;
+    // At r = 0 the gradient is zero by symmetry; dividing by rl there would give NaN.
+    if (q >= 1.f || rl < 1e-9f) return Vec3f::Zero();
+    const float s = q <= 0.5f ? l_ * q * (3.f * q - 2.f) : -l_ * (1.f - q) * (1.f - q);
+    return (s / (rl * h_)) * r;
+  }
+
+ private:
+  float h_, k_, l_;
+};
+
+/// @brief Wendland C2 kernel (Wendland 1995; Dehnen & Aly 2012 for SPH) with compact
+/// support h: W = 21/(2 pi h^3) (1-q)^4 (1+4q).
+class WendlandC2Kernel {
+ public:
+  explicit WendlandC2Kernel(float supportRadiusMetres)
+      : h_(supportRadiusMetres),
+        c_(static_cast<float>(21.0 / (2.0 * std::numbers::pi * double(h_) * h_ * h_))),
+        g_(static_cast<float>(-210.0 / (std::numbers::pi * std::pow(double(h_), 5)))) {}
+
+  float supportRadius() const { return h_; }
+
+  float W(float r) const {
+    const float q = r / h_;
+    if (q >= 1.f) return 0.f;
+    const float f = 1.f - q;
+    const float f2 = f * f;
+    return c_ * f2 * f2 * (1.f + 4.f * q);
+  }
+  float W(const Vec3f& r) const { return W(r.norm()); }
+  float W0() const { return c_; }
+
+  /// dW/dr r/|r| = -210/(pi h^5) (1-q)^3 r: smooth at r = 0, no division needed.
+  Vec3f gradW(const Vec3f& r) const {
+    const float q = r.norm() / h_;
+    if (q >= 1.f) return Vec3f::Zero();
+    const float f = 1.f - q;
+    return (g_ * f * f * f) * r;
+  }
+
+ private:
+  float h_, c_, g_;
+};
+
+/// @brief A kernel chosen by name at run time ("cubic_spline" or "wendland_c2").
+///
+/// The switch costs one predictable branch; the solver evaluates kernels once per
+/// neighbour pair per step and stores the values, so this is not on the iteration path.
+class Kernel {
+ public:
+  enum class Type { CubicSpline, WendlandC2 };
+
+  /// @throw ConfigError for an unknown name (message names `path`).
+  Kernel(std::string_view name, float supportRadiusMetres, const std::string& path = "/kernel");
+
+  /// Names accepted by the constructor.
+  static bool isKnown(std::string_view name);
+
+  Type type() const { return type_; }
+  float supportRadius() const { return cubic_.supportRadius(); }
+  float W(float r) const { return type_ == Type::CubicSpline ? cubic_.W(r) : wendland_.W(r); }
+  float W0() const { return type_ == Type::CubicSpline ? cubic_.W0() : wendland_.W0(); }
+  Vec3f gradW(const Vec3f& r) const {
+    return type_ == Type::CubicSpline ? cubic_.gradW(r) : wendland_.gradW(r);
+  }
+
+ private:
+  Type type_;
+  CubicSplineKernel cubic_;
+  WendlandC2Kernel wendland_;
+};
+
+}  // namespace il::sph

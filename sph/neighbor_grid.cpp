@@ -1,0 +1,213 @@
+#include "sph/neighbor_grid.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <string>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
+#include "core/error.h"
+
+namespace il::sph {
+
+namespace {
+
+using Range = tbb::blocked_range<std::size_t>;
+
+struct Bounds {
+  Vec3f lo = Vec3f::Constant(INFINITY), hi = Vec3f::Constant(-INFINITY);
+};
+
+// Queries are processed in fixed chunks; each chunk stages its rows in its own buffer
+// so that no second counting pass over the neighbours is needed. The chunk size is a
+// constant, so the output does not depend on the thread count.
+constexpr std::size_t kQueryChunk = 2048;
+
+}  // namespace
+
+void NeighborGrid::build(std::span<const Vec3f> points, float cellSizeMetres) {
+  if (!(cellSizeMetres > 0.f) || !std::isfinite(cellSizeMetres))
+    throw ConfigError("NeighborGrid: cell size must be positive, got " +
+                      std::to_string(cellSizeMetres));
+  const std::size_t n = points.size();
+  if (n >= std::size_t(UINT32_MAX)) throw DataError("NeighborGrid: too many points");
+  sortedIndex_.resize(n);
+  sortedPoints_.resize(n);
+  cellOfPoint_.resize(n);
+  if (n == 0) {
+    cellStart_.assign(1, 0);
+    dims_.setZero();
+    return;
+  }
+  const Bounds b = tbb::parallel_reduce(
+      Range(0, n), Bounds{},
+      [&](const Range& r, Bounds acc) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+          // Non-finite points would poison the bounds; they go to cell 0 below and the
+          // solver reports them by its own check.
+          if (!points[i].allFinite()) continue;
+          acc.lo = acc.lo.cwiseMin(points[i]);
+          acc.hi = acc.hi.cwiseMax(points[i]);
+        }
+        return acc;
+      },
+      [](Bounds a, const Bounds& c) {
+        a.lo = a.lo.cwiseMin(c.lo);
+        a.hi = a.hi.cwiseMax(c.hi);
+        return a;
+      });
+  origin_ = b.lo.allFinite() ? b.lo : Vec3f::Zero();
+  const Vec3f extent = b.lo.allFinite() ? (b.hi - b.lo).eval() : Vec3f::Zero();
+  const double maxCells = std::max<double>(8.0 * double(n), double(1 << 21));
+  // Half-size cells: the rows a sphere of the full radius touches, clipped per row, hold
+  // about half the candidates of the classic 3x3x3 block of radius-sized cells.
+  maxRadius_ = cellSizeMetres;
+  cell_ = 0.5f * cellSizeMetres;
+  for (;;) {
+    const Eigen::Vector3d d = (extent.cast<double>() / double(cell_)).array().floor() + 1.0;
+    if (d.prod() <= maxCells) {
+      dims_ = d.cast<int>();
+      break;
+    }
+    cell_ *= 1.25f;
+  }
+  invCell_ = 1.f / cell_;
+  const std::size_t cells = std::size_t(dims_.x()) * dims_.y() * dims_.z();
+  cellStart_.assign(cells + 1, 0);
+
+  tbb::parallel_for(Range(0, n), [&](const Range& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      std::uint32_t key = 0;
+      if (points[i].allFinite()) {
+        const Eigen::Vector3i c = ((points[i] - origin_) * invCell_)
+                                      .cast<int>()
+                                      .cwiseMax(0)
+                                      .cwiseMin(dims_ - Eigen::Vector3i::Ones());
+        key = std::uint32_t((std::size_t(c.z()) * dims_.y() + c.y()) * dims_.x() + c.x());
+      }
+      cellOfPoint_[i] = key;
+      std::atomic_ref<std::uint32_t>(cellStart_[key + 1]).fetch_add(1, std::memory_order_relaxed);
+    }
+  });
+  for (std::size_t c = 0; c < cells; ++c) cellStart_[c + 1] += cellStart_[c];
+  std::vector<std::uint32_t> cursor(cellStart_.begin(), cellStart_.end() - 1);
+  tbb::parallel_for(Range(0, n), [&](const Range& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const std::uint32_t slot = std::atomic_ref<std::uint32_t>(cursor[cellOfPoint_[i]])
+                                     .fetch_add(1, std::memory_order_relaxed);
+      sortedIndex_[slot] = static_cast<std::uint32_t>(i);
+    }
+  });
+  tbb::parallel_for(Range(0, cells, 4096), [&](const Range& r) {
+    for (std::size_t c = r.begin(); c != r.end(); ++c) {
+      const auto first = sortedIndex_.begin() + cellStart_[c];
+      const auto last = sortedIndex_.begin() + cellStart_[c + 1];
+      if (last - first > 1) std::sort(first, last);
+    }
+  });
+  tbb::parallel_for(Range(0, n), [&](const Range& r) {
+    for (std::size_t k = r.begin(); k != r.end(); ++k) sortedPoints_[k] = points[sortedIndex_[k]];
+  });
+}
+
+void NeighborGrid::query(std::span<const Vec3f> queries, float radiusMetres, NeighborLists& out,
+                         bool excludeSelf) const {
+  if (!(radiusMetres <= maxRadius_ * (1.f + 1e-6f)))
+    throw ConfigError("NeighborGrid::query: radius " + std::to_string(radiusMetres) +
+                      " exceeds the grid's build radius " + std::to_string(maxRadius_));
+  const std::size_t m = queries.size();
+  out.offsets.assign(m + 1, 0);
+  out.indices.clear();
+  if (m == 0 || sortedPoints_.empty()) return;
+  const float r2 = radiusMetres * radiusMetres;
+  const std::size_t chunks = (m + kQueryChunk - 1) / kQueryChunk;
+  std::vector<std::vector<std::uint32_t>> staged(chunks);
+  const std::size_t nx = dims_.x(), ny = dims_.y();
+  const float rc = radiusMetres * invCell_, rc2 = rc * rc;
+  const float big = float(dims_.maxCoeff() + 2);
+  tbb::parallel_for(Range(0, chunks, 1), [&](const Range& cr) {
+    for (std::size_t chunk = cr.begin(); chunk != cr.end(); ++chunk) {
+      std::vector<std::uint32_t>& buf = staged[chunk];
+      buf.resize(kQueryChunk * 48);
+      std::size_t used = 0;
+      const std::size_t end = std::min(m, (chunk + 1) * kQueryChunk);
+      for (std::size_t i = chunk * kQueryChunk; i < end; ++i) {
+        const Vec3f q = queries[i];
+        const std::size_t before = used;
+        const std::uint32_t self = excludeSelf ? std::uint32_t(i) : UINT32_MAX;
+        if (q.allFinite()) {
+          // Everything in cell units. Clamping to [-2, big] keeps far-away queries from
+          // overflowing the int conversion, and makes int(v + 2) - 2 a floor (std::floor
+          // is a library call without SSE4.1, and this runs 25 times per query).
+          const Vec3f g = ((q - origin_) * invCell_).cwiseMax(-2.f).cwiseMin(big);
+          auto fl = [](float v) { return int(v + 2.f) - 2; };
+          const int z0 = std::max(fl(g.z() - rc), 0), z1 = std::min(fl(g.z() + rc), dims_.z() - 1);
+          const int y0 = std::max(fl(g.y() - rc), 0), y1 = std::min(fl(g.y() + rc), dims_.y() - 1);
+          for (int z = z0; z <= z1; ++z) {
+            // Distance from q to the slab of cells z (0 inside it), in cell units.
+            const float gz = std::max({float(z) - g.z(), g.z() - float(z + 1), 0.f});
+            const float remZ = rc2 - gz * gz;
+            if (remZ <= 0.f) continue;
+            for (int y = y0; y <= y1; ++y) {
+              const float gy = std::max({float(y) - g.y(), g.y() - float(y + 1), 0.f});
+              const float rem = remZ - gy * gy;
+              if (rem <= 0.f) continue;
+              // Only the x cells the sphere reaches in this row.
+              const float w = std::sqrt(rem);
+              const int x0 = std::max(fl(std::max(g.x() - w, -2.f)), 0);
+              const int x1 = std::min(fl(std::min(g.x() + w, big)), dims_.x() - 1);
+              if (x0 > x1) continue;
+              const std::size_t row = (std::size_t(z) * ny + y) * nx;
+              const std::uint32_t kb = cellStart_[row + x0], ke = cellStart_[row + x1 + 1];
+              // Branch-free append: about half the candidates hit, at random, which a
+              // branch would mispredict; write always and advance the end on a hit.
+              if (buf.size() < used + (ke - kb)) buf.resize(2 * (used + (ke - kb)));
+              std::uint32_t* out = buf.data();
+              for (std::uint32_t k = kb; k < ke; ++k) {
+                const std::uint32_t j = sortedIndex_[k];
+                out[used] = j;
+                used += ((q - sortedPoints_[k]).squaredNorm() < r2) & (j != self);
+              }
+            }
+          }
+        }
+        out.offsets[i + 1] = static_cast<std::uint32_t>(used - before);
+      }
+      buf.resize(used);
+    }
+  });
+  for (std::size_t i = 0; i < m; ++i) out.offsets[i + 1] += out.offsets[i];
+  out.indices.resize(out.offsets[m]);
+  tbb::parallel_for(Range(0, chunks, 1), [&](const Range& cr) {
+    for (std::size_t chunk = cr.begin(); chunk != cr.end(); ++chunk)
+      std::copy(staged[chunk].begin(), staged[chunk].end(),
+                out.indices.begin() + out.offsets[chunk * kQueryChunk]);
+  });
+}
+
+std::size_t NeighborGrid::memoryBytes() const {
+  return (cellStart_.capacity() + sortedIndex_.capacity() + cellOfPoint_.capacity()) *
+             sizeof(std::uint32_t) +
+         sortedPoints_.capacity() * sizeof(Vec3f);
+}
+
+NeighborLists bruteForceNeighbors(std::span<const Vec3f> queries, std::span<const Vec3f> points,
+                                  float radiusMetres, bool excludeSelf) {
+  NeighborLists out;
+  out.offsets.assign(queries.size() + 1, 0);
+  const float r2 = radiusMetres * radiusMetres;
+  for (std::size_t i = 0; i < queries.size(); ++i) {
+    for (std::size_t j = 0; j < points.size(); ++j) {
+      if (excludeSelf && i == j) continue;
+      if ((queries[i] - points[j]).squaredNorm() < r2)
+        out.indices.push_back(static_cast<std::uint32_t>(j));
+    }
+    out.offsets[i + 1] = static_cast<std::uint32_t>(out.indices.size());
+  }
+  return out;
+}
+
+}  // namespace il::sph

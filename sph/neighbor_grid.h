@@ -1,0 +1,80 @@
+#pragma once
+/// @file
+/// @brief Uniform-grid fixed-radius neighbour search producing CSR neighbour lists.
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/types.h"
+
+namespace il::sph {
+
+/// @brief Neighbour lists in compressed-sparse-row form: the neighbours of query i are
+/// indices[offsets[i] .. offsets[i+1]).
+struct NeighborLists {
+  std::vector<std::uint32_t> offsets{0};
+  std::vector<std::uint32_t> indices;
+
+  std::size_t queryCount() const { return offsets.size() - 1; }
+  std::size_t pairCount() const { return indices.size(); }
+  std::uint32_t count(std::size_t i) const { return offsets[i + 1] - offsets[i]; }
+  std::span<const std::uint32_t> of(std::size_t i) const {
+    return {indices.data() + offsets[i], indices.data() + offsets[i + 1]};
+  }
+  std::size_t memoryBytes() const {
+    return (offsets.capacity() + indices.capacity()) * sizeof(std::uint32_t);
+  }
+};
+
+/// @brief Uniform grid over a point set, built by a parallel counting sort over linear
+/// cell keys; answers "all points closer than radius" for many queries at once.
+///
+/// Build: cell index per point, lock-free atomic counts, prefix sum, atomic placement,
+/// then each cell's range is sorted by point index so the result does not depend on
+/// thread timing. Points are copied in cell order, so a query streams through memory.
+/// Cells are half the search radius; a query visits the x-rows (contiguous in memory) of
+/// the cells its sphere reaches, each clipped to the sphere's extent in that row, which
+/// tests about half the candidates of the classic 3x3x3 block of radius-sized cells.
+///
+/// The grid spans the points' bounds. If that would need more than max(8 n, 2^21) cells
+/// (a few points far apart), the cell size is enlarged until it fits: results stay exact,
+/// only more candidates are tested.
+///
+/// Thread safety: `build` is not re-entrant; const queries may run concurrently.
+class NeighborGrid {
+ public:
+  /// @brief Rebuilds the grid over `points` for queries of radius up to `cellSizeMetres`
+  /// (internally cells of half that size, see the class comment).
+  /// The grid keeps a copy; `points` may change afterwards.
+  void build(std::span<const Vec3f> points, float cellSizeMetres);
+
+  /// @brief For every query, the indices of grid points p with |q - p|^2 < radius^2.
+  /// @param radiusMetres must not exceed the build radius (`cellSizeMetres` of build).
+  /// @param excludeSelf when the queries are the grid's own points: leave out j == i.
+  /// Row order: by cell (x fastest), then by point index.
+  void query(std::span<const Vec3f> queries, float radiusMetres, NeighborLists& out,
+             bool excludeSelf) const;
+
+  std::size_t pointCount() const { return sortedIndex_.size(); }
+  /// Edge of the grid's cells (half the build radius unless the grid had to coarsen).
+  float cellSize() const { return cell_; }
+  std::size_t cellCount() const { return cellStart_.empty() ? 0 : cellStart_.size() - 1; }
+  std::size_t memoryBytes() const;
+
+ private:
+  Vec3f origin_ = Vec3f::Zero();
+  float maxRadius_ = 1.f, cell_ = 1.f, invCell_ = 1.f;
+  Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
+  std::vector<std::uint32_t> cellStart_;    // size cells + 1
+  std::vector<std::uint32_t> sortedIndex_;  // original index of the k-th point in cell order
+  std::vector<Vec3f> sortedPoints_;
+  std::vector<std::uint32_t> cellOfPoint_;  // scratch: cell of each original point
+};
+
+/// @brief Brute-force O(n m) reference with the same comparison as NeighborGrid::query;
+/// rows sorted by index. For tests and benchmarks.
+NeighborLists bruteForceNeighbors(std::span<const Vec3f> queries, std::span<const Vec3f> points,
+                                  float radiusMetres, bool excludeSelf);
+
+}  // namespace il::sph

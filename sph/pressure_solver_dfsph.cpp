@@ -1,0 +1,231 @@
+#include "sph/pressure_solver_dfsph.h"
+
+#include <algorithm>
+#include <limits>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
+#include "sph/particles.h"
+
+namespace il::sph {
+
+namespace {
+
+using Range = tbb::blocked_range<std::size_t>;
+
+// Below this many neighbours a particle is at the free surface or in a splash, where
+// the divergence estimate is unreliable (SPlisHSPlasH uses the same bound in 3D).
+constexpr std::uint32_t kMinNeighborsForDivergence = 20;
+
+// Deterministic (thread-count independent) mean, so that iteration counts are repeatable.
+double mean(std::span<const float> values) {
+  if (values.empty()) return 0;
+  const double sum = tbb::parallel_deterministic_reduce(
+      Range(0, values.size(), 4096), 0.0,
+      [&](const Range& r, double acc) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) acc += values[i];
+        return acc;
+      },
+      [](double a, double b) { return a + b; });
+  return sum / double(values.size());
+}
+
+// sum_j V_j (v_i - v_j) . gradW_ij + sum_b V_b (v_i - v_b) . gradW_ib: the rate of change of
+// the density ratio (continuity equation), 1/s.
+inline float densityRate(const StepContext& c, std::size_t i) {
+  const Vec3f vi = c.velocities[i];
+  float d = 0.f;
+  const NeighborLists& fl = *c.fluid.lists;
+  for (std::uint32_t k = fl.offsets[i]; k < fl.offsets[i + 1]; ++k) {
+    const std::uint32_t j = fl.indices[k];
+    d += c.volumes[j] * (vi - c.velocities[j]).dot(c.fluid.gradW[k]);
+  }
+  const NeighborLists& bl = *c.boundary.lists;
+  for (std::uint32_t k = bl.offsets[i]; k < bl.offsets[i + 1]; ++k) {
+    const std::uint32_t b = bl.indices[k];
+    d += c.boundaryVolumes[b] * (vi - c.boundaryVelocities[b]).dot(c.boundary.gradW[k]);
+  }
+  return d;
+}
+
+}  // namespace
+
+PressureSolverDFSPH::PressureSolverDFSPH(const SolverSettings& s)
+    : densityTolerance_(s.density_error_percent * 0.01),
+      divergenceTolerance_(s.divergence_error_percent * 0.01),
+      minIterations_(s.min_iterations),
+      maxIterations_(s.max_iterations),
+      divergenceSolve_(s.divergence_solve),
+      warmStart_(s.warm_start) {}
+
+double PressureSolverDFSPH::maxTimeStepSeconds(const StepContext&) const {
+  return std::numeric_limits<double>::infinity();
+}
+
+void PressureSolverDFSPH::resize(std::size_t n) {
+  alpha_.resize(n);
+  source_.resize(n);
+  k_.resize(n);
+  kDensity_.resize(n, 0.f);
+  kDivergence_.resize(n, 0.f);
+}
+
+void PressureSolverDFSPH::remap(std::span<const std::uint32_t> oldIndexOfNew) {
+  // Only the warm-start history survives a step; the rest is recomputed. Particles added
+  // since the last step have no history yet: grow first so that their indices exist.
+  std::size_t need = 0;
+  for (std::uint32_t o : oldIndexOfNew) need = std::max<std::size_t>(need, o + 1);
+  if (kDensity_.size() < need) resize(need);
+  permuteArray(kDensity_, oldIndexOfNew);
+  permuteArray(kDivergence_, oldIndexOfNew);
+}
+
+std::size_t PressureSolverDFSPH::memoryBytes() const {
+  return (alpha_.capacity() + source_.capacity() + k_.capacity() + kDensity_.capacity() +
+          kDivergence_.capacity()) *
+         sizeof(float);
+}
+
+void PressureSolverDFSPH::computeFactors(const StepContext& c) {
+  tbb::parallel_for(Range(0, c.size()), [&](const Range& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      Vec3f sum = Vec3f::Zero();
+      float sq = 0.f;
+      const NeighborLists& fl = *c.fluid.lists;
+      for (std::uint32_t k = fl.offsets[i]; k < fl.offsets[i + 1]; ++k) {
+        const Vec3f g = c.volumes[fl.indices[k]] * c.fluid.gradW[k];
+        sum += g;
+        sq += g.squaredNorm();
+      }
+      const NeighborLists& bl = *c.boundary.lists;
+      for (std::uint32_t k = bl.offsets[i]; k < bl.offsets[i + 1]; ++k)
+        sum += c.boundaryVolumes[bl.indices[k]] * c.boundary.gradW[k];
+      const float denom = sum.squaredNorm() + sq;
+      alpha_[i] = denom > 1e-6f ? 1.f / denom : 0.f;
+    }
+  });
+}
+
+double PressureSolverDFSPH::computeDivergence(const StepContext& c, bool clampSparse) {
+  tbb::parallel_for(Range(0, c.size()), [&](const Range& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const std::uint32_t nn = c.fluid.lists->count(i) + c.boundary.lists->count(i);
+      source_[i] =
+          (clampSparse && nn < kMinNeighborsForDivergence) ? 0.f : std::max(0.f, densityRate(c, i));
+    }
+  });
+  return mean(source_);
+}
+
+double PressureSolverDFSPH::computeDensityError(const StepContext& c, double dt) {
+  const float fdt = float(dt);
+  tbb::parallel_for(Range(0, c.size()), [&](const Range& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i)
+      source_[i] = std::max(0.f, c.densityRatios[i] + fdt * densityRate(c, i) - 1.f);
+  });
+  return mean(source_);
+}
+
+void PressureSolverDFSPH::applyStiffness(StepContext& c, std::span<const float> k, float scale) {
+  tbb::parallel_for(Range(0, c.size()), [&](const Range& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const float ki = k[i];
+      Vec3f dv = Vec3f::Zero();
+      const NeighborLists& fl = *c.fluid.lists;
+      for (std::uint32_t n = fl.offsets[i]; n < fl.offsets[i + 1]; ++n) {
+        const std::uint32_t j = fl.indices[n];
+        dv += (c.volumes[j] * (ki + k[j])) * c.fluid.gradW[n];
+      }
+      if (ki != 0.f) {
+        const NeighborLists& bl = *c.boundary.lists;
+        for (std::uint32_t n = bl.offsets[i]; n < bl.offsets[i + 1]; ++n)
+          dv += (c.boundaryVolumes[bl.indices[n]] * ki) * c.boundary.gradW[n];
+      }
+      c.velocities[i] -= scale * dv;
+    }
+  });
+}
+
+void PressureSolverDFSPH::beginStep(StepContext& c, double previousDt) {
+  const std::size_t n = c.size();
+  resize(n);
+  computeFactors(c);
+  c.stats->divergenceIterations = 0;
+  c.stats->divergenceErrorPercent = 0;
+  if (!divergenceSolve_ || n == 0) return;
+  if (warmStart_) {
+    tbb::parallel_for(Range(0, n), [&](const Range& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        k_[i] = 0.5f * kDivergence_[i];
+        kDivergence_[i] = k_[i];
+      }
+    });
+    applyStiffness(c, k_, 1.f);
+  } else {
+    std::fill(kDivergence_.begin(), kDivergence_.end(), 0.f);
+  }
+  // The tolerance is a density change per step, so per second it scales with 1/dt.
+  const double eta = divergenceTolerance_ / previousDt;
+  double err = computeDivergence(c, true);
+  int iter = 0;
+  while ((err > eta || iter < 1) && iter < maxIterations_) {
+    tbb::parallel_for(Range(0, n), [&](const Range& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        k_[i] = source_[i] * alpha_[i];
+        kDivergence_[i] += k_[i];
+      }
+    });
+    applyStiffness(c, k_, 1.f);
+    err = computeDivergence(c, true);
+    ++iter;
+  }
+  c.stats->divergenceIterations = iter;
+  c.stats->divergenceErrorPercent = err * previousDt * 100.0;
+}
+
+void PressureSolverDFSPH::solve(StepContext& c, double dt) {
+  const std::size_t n = c.size();
+  resize(n);
+  const float invDt = float(1.0 / dt);
+  const float dt2 = float(dt * dt);
+  if (warmStart_ && n > 0) {
+    // kDensity_ holds the previous step's kappa (1/s^2 units); k = kappa dt^2 for this dt.
+    tbb::parallel_for(Range(0, n), [&](const Range& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        k_[i] = 0.5f * kDensity_[i] * dt2;
+        kDensity_[i] = k_[i];
+      }
+    });
+    applyStiffness(c, k_, invDt);
+  } else {
+    std::fill(kDensity_.begin(), kDensity_.end(), 0.f);
+  }
+  double err = computeDensityError(c, dt);
+  int iter = 0;
+  while ((err > densityTolerance_ || iter < minIterations_) && iter < maxIterations_ && n > 0) {
+    tbb::parallel_for(Range(0, n), [&](const Range& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        k_[i] = source_[i] * alpha_[i];
+        kDensity_[i] += k_[i];
+      }
+    });
+    applyStiffness(c, k_, invDt);
+    err = computeDensityError(c, dt);
+    ++iter;
+  }
+  const float rho0 = c.restDensity;
+  const float invDt2 = invDt * invDt;
+  tbb::parallel_for(Range(0, n), [&](const Range& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const float ratio = c.densityRatios[i];
+      kDensity_[i] *= invDt2;
+      c.pressures[i] = kDensity_[i] * rho0 * ratio * ratio;
+    }
+  });
+  c.stats->pressureIterations = iter;
+  c.stats->densityErrorPercent = err * 100.0;
+}
+
+}  // namespace il::sph

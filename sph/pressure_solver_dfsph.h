@@ -1,0 +1,55 @@
+#pragma once
+/// @file
+/// @brief Divergence-free SPH (Bender & Koschier 2015, 2017).
+
+#include "sph/pressure_solver.h"
+
+namespace il::sph {
+
+/// @brief DFSPH of Bender & Koschier, "Divergence-free smoothed particle hydrodynamics",
+/// SCA 2015, and "Divergence-free SPH for incompressible and viscous fluids", IEEE TVCG
+/// 23(3), 2017: a divergence-free solve on the velocities at the start of the step and a
+/// constant-density solve on the predicted velocities, both Jacobi-like with the
+/// per-particle factor alpha_i = 1 / (|sum_j V_j gradW_ij|^2 + sum_j |V_j gradW_ij|^2).
+///
+/// Written in density ratios rho/rho0 and volumes V = m/rho0 as in SPlisHSPlasH. Boundary
+/// particles (Akinci et al. 2012) enter the densities, the factors and the pressure
+/// acceleration with the mirrored stiffness of the fluid particle. The divergence solve
+/// ignores particles with fewer than 20 neighbours (free surface, splashes) and only
+/// removes compression; the density solve only corrects predicted compression.
+///
+/// Warm start (optional): each solve first applies half of the previous step's total
+/// stiffness. The reported pressure is p_i = kappa_i rho0 (rho_i/rho0)^2 with kappa_i the
+/// total stiffness of the constant-density solve (warm start included), which makes the
+/// pressure acceleration equal -grad p / rho.
+class PressureSolverDFSPH final : public PressureSolver {
+ public:
+  explicit PressureSolverDFSPH(const SolverSettings& settings);
+  std::string name() const override { return "dfsph"; }
+  void beginStep(StepContext& ctx, double previousTimeStepSeconds) override;
+  double maxTimeStepSeconds(const StepContext&) const override;
+  void solve(StepContext& ctx, double timeStepSeconds) override;
+  void remap(std::span<const std::uint32_t> oldIndexOfNew) override;
+  std::size_t memoryBytes() const override;
+
+ private:
+  void resize(std::size_t n);
+  void computeFactors(const StepContext& ctx);
+  /// source_i = max(0, sum_j V_j (v_i - v_j) . gradW_ij + boundary); mean returned.
+  double computeDivergence(const StepContext& ctx, bool clampSparse);
+  /// source_i = max(1, rho_i + dt * divergence) - 1; mean returned.
+  double computeDensityError(const StepContext& ctx, double dt);
+  /// v_i -= scale (sum_j V_j (k_i + k_j) gradW_ij + sum_b V_b k_i gradW_ib).
+  void applyStiffness(StepContext& ctx, std::span<const float> k, float scale);
+
+  double densityTolerance_, divergenceTolerance_;
+  int minIterations_, maxIterations_;
+  bool divergenceSolve_, warmStart_;
+  std::vector<float> alpha_;        // m^2
+  std::vector<float> source_;       // density error (ratio) or divergence (ratio per s)
+  std::vector<float> k_;            // this iteration's stiffness, m^2 (density) or m^2/s
+  std::vector<float> kDensity_;     // total kappa (1/s^2 scale) of the last density solve
+  std::vector<float> kDivergence_;  // accumulated stiffness of the last divergence solve
+};
+
+}  // namespace il::sph

@@ -1,0 +1,162 @@
+#pragma once
+/// @file
+/// @brief The SPH fluid solver: particles, boundaries, CFL stepping, pluggable pressure.
+
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/mesh.h"
+#include "core/particle_view.h"
+#include "sph/boundary.h"
+#include "sph/kernels.h"
+#include "sph/neighbor_grid.h"
+#include "sph/non_pressure_force.h"
+#include "sph/particles.h"
+#include "sph/pressure_solver.h"
+#include "sph/solver_settings.h"
+#include "sph/step_context.h"
+
+namespace il::sph {
+
+/// @brief An embeddable SPH solver (no global state; several may run side by side).
+///
+/// One `step()` is: Morton sort every `sort_interval` steps; neighbour search (fluid-fluid
+/// and fluid-boundary CSR lists, kernel values cached per pair); summation density with
+/// Akinci boundary contributions; pressure solver `beginStep` (DFSPH: factors and
+/// divergence-free solve); gravity and non-pressure forces (XSPH viscosity, user hooks);
+/// CFL time step dt = cfl * 0.4 * 2r / max|v + a dt_prev|, bounded by max_time_step and
+/// the pressure solver; v += dt a; pressure `solve`; x += dt v; boundary correction;
+/// kinematic boundaries advance by their velocities; callbacks.
+///
+/// Robustness: a non-finite position, velocity or pressure, or a CFL step below
+/// `min_time_step_seconds`, stops the run with RuntimeFailure naming the time, the step
+/// and a particle id; the state is then left as it was found by the check.
+///
+/// Leak guard (last resort, `boundary_correction`): after x += dt v, a particle with
+/// boundary neighbours that crossed the plane of its nearest boundary triangle (inside
+/// that triangle) or came closer than `boundary_min_distance_factor * r` to the mesh is put
+/// back on its original side at that distance, and its velocity into the wall is removed.
+/// Pressure coupling alone cannot stop isolated particles: their density stays below rho0,
+/// so the pressure solvers produce no push.
+class Solver {
+ public:
+  using StepCallback = std::function<void(const Solver&)>;
+
+  /// @throw ConfigError when `settings` or the pressure solver name are invalid.
+  explicit Solver(SolverSettings settings,
+                  const PressureSolverRegistry& registry = PressureSolverRegistry::withBuiltins());
+  ~Solver();
+  Solver(const Solver&) = delete;
+  Solver& operator=(const Solver&) = delete;
+
+  const SolverSettings& settings() const { return settings_; }
+  const Kernel& kernel() const { return kernel_; }
+  /// Mass of a fluid particle (kg): rho0 times the volume that gives a particle inside a
+  /// lattice of spacing 2r exactly the rest density with this kernel.
+  float particleMassKg() const { return mass_; }
+
+  /// @brief Fills `box` with particles on a cubic lattice of spacing 2r, the first one r
+  /// inside the box's min corner. @return number of particles added.
+  std::size_t addFluidBlock(const Aabb& box, const Vec3f& velocityMetresPerSecond);
+  /// Adds one particle (for emitters); @return its new id.
+  ParticleId addParticle(const Vec3f& positionMetres, const Vec3f& velocityMetresPerSecond);
+  /// Removes the particles with keep[i] == 0 (sinks); ids of the others are unchanged.
+  void removeParticles(std::span<const std::uint8_t> keep);
+
+  /// @brief Samples `meshInObject` into boundary particles at spacing 2r (Akinci 2012).
+  /// @return the boundary's index. @throw DataError for an unusable mesh.
+  std::size_t addBoundary(const TriangleMesh& meshInObject, const std::string& name);
+  /// @brief Sets a boundary's pose and its velocities (m/s and rad/s; rotation about the
+  /// pose's translation). Between calls the solver moves it on with these velocities.
+  /// @throw ConfigError for a bad index.
+  void setBoundaryTransform(std::size_t index, const Affine3f& worldFromObject,
+                            const Vec3f& linearVelocityMetresPerSecond,
+                            const Vec3f& angularVelocityRadiansPerSecond);
+  std::size_t boundaryCount() const { return boundaries_.size(); }
+  const BoundaryObject& boundary(std::size_t index) const { return *boundaries_.at(index); }
+  /// World positions of all boundary particles (objects in the order added).
+  std::span<const Vec3f> boundaryPositions() const { return bx_; }
+  std::span<const float> boundaryVolumes() const { return bvol_; }
+
+  /// Adds a non-pressure force (surface tension, user forces) evaluated every step.
+  void addForce(std::shared_ptr<NonPressureForce> force);
+  /// Adds a callback run after every step (also inside `advance`).
+  void addStepCallback(StepCallback callback);
+
+  /// @brief One CFL-adaptive step. @return dt in seconds.
+  /// @throw RuntimeFailure on NaN/Inf or a CFL step below min_time_step_seconds.
+  double step();
+  /// @brief Steps until exactly `seconds` more have passed; the last steps are shortened
+  /// (the remainder is split in two when it is less than two CFL steps). @return steps taken.
+  std::size_t advance(double seconds);
+
+  std::size_t particleCount() const { return fluid_.size(); }
+  std::span<const Vec3f> positions() const { return fluid_.positions(); }
+  std::span<const Vec3f> velocities() const { return fluid_.velocities(); }
+  /// Densities in kg/m^3 and pressures in Pa of the last step.
+  std::span<const float> densities() const { return fluid_.densities(); }
+  std::span<const float> pressures() const { return fluid_.pressures(); }
+  std::span<const ParticleId> ids() const { return fluid_.ids(); }
+  /// Writable state for emitters and tests; spans stay valid until particles change.
+  std::span<Vec3f> mutablePositions() { return fluid_.positions(); }
+  std::span<Vec3f> mutableVelocities() { return fluid_.velocities(); }
+  ParticleView view() const { return {ids(), positions(), velocities()}; }
+  const FluidParticles& particles() const { return fluid_; }
+
+  double timeSeconds() const { return time_; }
+  std::uint64_t stepCount() const { return steps_; }
+  /// Convergence report of the last step.
+  const StepStats& lastStats() const { return stats_; }
+  /// Fluid-fluid neighbour lists of the last step (for hooks and analysis).
+  const NeighborLists& fluidNeighbors() const { return ff_; }
+  const PressureSolver& pressureSolver() const { return *pressure_; }
+
+  struct MemoryUsage {
+    std::size_t fluidBytes = 0;     ///< particle arrays and per-particle solver state
+    std::size_t boundaryBytes = 0;  ///< boundary arrays and grid
+    std::size_t neighborBytes = 0;  ///< CSR lists and cached kernel values
+  };
+  MemoryUsage memoryUsage() const;
+
+ private:
+  double stepLimited(double maxTimeStepSeconds);
+  void updateBoundaryParticles();
+  void findNeighbors();
+  void computeDensities();
+  StepContext context();
+  double chooseTimeStep(double limit);
+  void correctBoundaryPenetration();
+  void advanceKinematicBoundaries(double dt);
+  void checkFinite(const char* when) const;
+  [[noreturn]] void fail(const std::string& what, std::size_t particle) const;
+
+  SolverSettings settings_;
+  Kernel kernel_;
+  float radius_, support_, mass_, volume_;
+  std::unique_ptr<PressureSolver> pressure_;
+  std::vector<std::shared_ptr<NonPressureForce>> forces_;
+  std::vector<StepCallback> callbacks_;
+
+  FluidParticles fluid_;
+  std::vector<float> ratio_, vol_;  // rho/rho0 and m/rho0 per fluid particle
+  std::vector<Vec3f> xOld_;         // positions before x += dt v (leak guard)
+  NeighborGrid fluidGrid_, boundaryGrid_;
+  NeighborLists ff_, fb_;
+  std::vector<float> ffW_, fbW_;
+  std::vector<Vec3f> ffGradW_, fbGradW_;
+
+  std::vector<std::unique_ptr<BoundaryObject>> boundaries_;
+  std::vector<Vec3f> bx_, bv_;
+  std::vector<float> bvol_;
+  std::vector<std::uint32_t> bObject_;  // owning object of each boundary particle
+  bool boundaryDirty_ = true;
+
+  double time_ = 0, lastDt_ = 0;
+  std::uint64_t steps_ = 0;
+  StepStats stats_;
+};
+
+}  // namespace il::sph

@@ -1,0 +1,65 @@
+#include "sph/solver_settings.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "core/error.h"
+#include "sph/kernels.h"
+#include "sph/pressure_solver.h"
+
+namespace il::sph {
+
+namespace {
+
+template <class T>
+void require(bool ok, const std::string& path, const char* field, T value, const char* rule) {
+  if (ok) return;
+  std::ostringstream os;
+  os << path << '/' << field << ": " << rule << ", got " << value;
+  throw ConfigError(os.str());
+}
+
+}  // namespace
+
+void SolverSettings::validate(const std::string& path,
+                              const PressureSolverRegistry* registry) const {
+  auto positive = [&](double v, const char* field) {
+    require(std::isfinite(v) && v > 0, path, field, v, "must be positive and finite");
+  };
+  positive(particle_radius, "particle_radius");
+  positive(rest_density, "rest_density");
+  if (!Kernel::isKnown(kernel))
+    throw ConfigError(path + "/kernel: unknown kernel '" + kernel +
+                      "' (known: cubic_spline, wendland_c2)");
+  require(std::isfinite(support_factor) && support_factor >= 2 && support_factor <= 8, path,
+          "support_factor", support_factor, "must be in [2, 8] particle radii");
+  const PressureSolverRegistry builtins = PressureSolverRegistry::withBuiltins();
+  const PressureSolverRegistry& reg = registry ? *registry : builtins;
+  if (!reg.contains(pressure_solver))
+    throw ConfigError(path + "/pressure_solver: unknown pressure solver '" + pressure_solver +
+                      "' (known: " + reg.namesJoined() + ")");
+  positive(density_error_percent, "density_error_percent");
+  positive(divergence_error_percent, "divergence_error_percent");
+  require(min_iterations >= 0, path, "min_iterations", min_iterations, "must be >= 0");
+  require(max_iterations >= 1 && max_iterations >= min_iterations, path, "max_iterations",
+          max_iterations, "must be >= 1 and >= min_iterations");
+  positive(wcsph_stiffness, "wcsph_stiffness");
+  require(std::isfinite(wcsph_exponent) && wcsph_exponent >= 1, path, "wcsph_exponent",
+          wcsph_exponent, "must be >= 1");
+  require(std::isfinite(viscosity) && viscosity >= 0 && viscosity < 1, path, "viscosity", viscosity,
+          "must be in [0, 1)");
+  require(gravity.allFinite(), path, "gravity", gravity.transpose(), "must be finite");
+  require(std::isfinite(cfl_factor) && cfl_factor > 0 && cfl_factor <= 2, path, "cfl_factor",
+          cfl_factor, "must be in (0, 2]");
+  positive(min_time_step_seconds, "min_time_step_seconds");
+  positive(max_time_step_seconds, "max_time_step_seconds");
+  require(max_time_step_seconds >= min_time_step_seconds, path, "max_time_step_seconds",
+          max_time_step_seconds, "must be >= min_time_step_seconds");
+  require(sort_interval >= 1, path, "sort_interval", sort_interval, "must be >= 1");
+  require(std::isfinite(boundary_min_distance_factor) && boundary_min_distance_factor >= 0 &&
+              boundary_min_distance_factor <= 2,
+          path, "boundary_min_distance_factor", boundary_min_distance_factor,
+          "must be in [0, 2] particle radii");
+}
+
+}  // namespace il::sph

@@ -1,0 +1,75 @@
+#pragma once
+/// @file
+/// @brief Parameters of the SPH solver (scene-file keys are the field names).
+
+#include <string>
+
+#include "core/types.h"
+
+namespace il::sph {
+
+class PressureSolverRegistry;
+
+/// @brief Every parameter of il::sph::Solver, with SPlisHSPlasH-like defaults.
+///
+/// Lengths in metres, times in seconds, densities in kg/m^3. `validate` reports the first
+/// bad field; nothing is clamped silently.
+struct SolverSettings {
+  /// Particle radius r; fluid blocks are sampled at spacing 2r.
+  double particle_radius = 0.025;
+  /// Rest density rho0 (kg/m^3).
+  double rest_density = 1000;
+  /// "cubic_spline" or "wendland_c2".
+  std::string kernel = "cubic_spline";
+  /// Support radius h = support_factor * particle_radius.
+  double support_factor = 4;
+  /// Name in the PressureSolverRegistry: "dfsph" (default) or "wcsph".
+  std::string pressure_solver = "dfsph";
+
+  /// DFSPH: mean density error tolerance of the constant-density solve, percent of rho0.
+  double density_error_percent = 0.05;
+  /// DFSPH: mean divergence error tolerance, percent of rho0 per time step.
+  double divergence_error_percent = 0.1;
+  /// DFSPH: iteration bounds of the constant-density solve (the divergence solve does
+  /// at least one iteration and at most max_iterations).
+  int min_iterations = 2;
+  int max_iterations = 100;
+  /// DFSPH: run the divergence-free solve (Bender & Koschier 2017, section 4.2).
+  bool divergence_solve = true;
+  /// DFSPH: start each solve from half of the previous step's stiffness.
+  bool warm_start = true;
+
+  /// WCSPH: Tait stiffness B in Pa (p = B ((rho/rho0)^gamma - 1)).
+  double wcsph_stiffness = 50000;
+  /// WCSPH: Tait exponent gamma.
+  double wcsph_exponent = 7;
+
+  /// XSPH viscosity coefficient (dimensionless, SPlisHSPlasH's "viscosity" 0.01).
+  double viscosity = 0.01;
+  /// Gravity in m/s^2; z is up.
+  Vec3d gravity = Vec3d(0, 0, -9.81);
+
+  /// CFL factor: dt = cfl_factor * 0.4 * 2r / vmax (SPlisHSPlasH convention).
+  double cfl_factor = 1.0;
+  /// Below this CFL step the run is considered blown up and stops with RuntimeFailure.
+  double min_time_step_seconds = 1e-6;
+  double max_time_step_seconds = 0.005;
+  /// Morton-sort the particles every this many steps (>= 1).
+  int sort_interval = 16;
+
+  /// Last-resort position correction against the boundary meshes (see Solver).
+  bool boundary_correction = true;
+  /// Minimum distance of fluid particles to a boundary surface, in particle radii.
+  double boundary_min_distance_factor = 0.5;
+
+  double supportRadius() const { return support_factor * particle_radius; }
+
+  /// @brief Checks every field.
+  /// @param path JSON pointer of this struct in the scene file, e.g. "/sph".
+  /// @param registry names of known pressure solvers; null means the built-in ones.
+  /// @throw ConfigError naming `path` + "/field" and the bad value.
+  void validate(const std::string& path = "",
+                const PressureSolverRegistry* registry = nullptr) const;
+};
+
+}  // namespace il::sph

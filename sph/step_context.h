@@ -1,0 +1,54 @@
+#pragma once
+/// @file
+/// @brief What the solver hands its pluggable parts (pressure solvers, forces) each step.
+
+#include <span>
+
+#include "core/types.h"
+#include "sph/neighbor_grid.h"
+#include "sph/solver_settings.h"
+
+namespace il::sph {
+
+/// @brief Neighbourhood of the fluid at the start of a step, with kernel values cached
+/// per pair: gradW[k] = gradW(x_i - x_j) and W[k] = W(|x_i - x_j|) for the pair stored
+/// at lists.indices[k]. Fluid-fluid lists exclude i itself.
+struct PairData {
+  const NeighborLists* lists = nullptr;
+  std::span<const float> W;
+  std::span<const Vec3f> gradW;
+};
+
+/// @brief Convergence report of the last step (pressure solvers fill their part).
+struct StepStats {
+  std::uint64_t step = 0;             ///< number of the step (0-based)
+  double timeStepSeconds = 0;         ///< dt taken
+  int pressureIterations = 0;         ///< constant-density (DFSPH) iterations
+  double densityErrorPercent = 0;     ///< mean predicted density error reached, % of rho0
+  int divergenceIterations = 0;       ///< divergence-free solve iterations
+  double divergenceErrorPercent = 0;  ///< mean divergence error reached, % of rho0 per step
+  double maxSpeedMetresPerSecond = 0;
+  std::size_t correctedParticles = 0;  ///< particles moved by the boundary correction
+};
+
+/// @brief Spans over the solver's state for one step. Valid only during the call.
+///
+/// Densities are ratios rho/rho0 (dimensionless); `volumes` are V_i = m_i / rho0.
+struct StepContext {
+  const SolverSettings* settings = nullptr;
+  float restDensity = 1000.f;
+  std::span<const Vec3f> positions;
+  std::span<Vec3f> velocities;
+  std::span<const float> volumes;
+  std::span<const float> densityRatios;
+  std::span<float> pressures;  ///< out: Pa, for output and users
+  PairData fluid;              ///< fluid-fluid pairs
+  PairData boundary;           ///< fluid-boundary pairs (indices into boundary arrays)
+  std::span<const float> boundaryVolumes;
+  std::span<const Vec3f> boundaryVelocities;
+  StepStats* stats = nullptr;
+
+  std::size_t size() const { return positions.size(); }
+};
+
+}  // namespace il::sph

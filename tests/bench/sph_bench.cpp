@@ -1,0 +1,198 @@
+// SPH benchmarks: neighbour-grid rebuild against an std::unordered_map hash-grid and a
+// brute-force reference, and DFSPH on SPlisHSPlasH's dam-break scene. References run in
+// the same binary so that the figures compare as ratios.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <unordered_map>
+
+#include "core/error.h"
+#include "core/random.h"
+#include "sph/neighbor_grid.h"
+#include "sph/solver.h"
+
+namespace {
+
+using il::Vec3f;
+using namespace il::sph;
+
+constexpr float kRadius = 0.0125f, kSupport = 4 * kRadius;
+
+// A jittered lattice at the fluid's rest spacing 2r: the neighbour counts of a real step.
+std::vector<Vec3f> fluidLikePoints(std::size_t n) {
+  const int side = int(std::ceil(std::cbrt(double(n))));
+  il::Rng rng(42);
+  std::vector<Vec3f> p;
+  p.reserve(n);
+  for (int z = 0; z < side && p.size() < n; ++z)
+    for (int y = 0; y < side && p.size() < n; ++y)
+      for (int x = 0; x < side && p.size() < n; ++x)
+        p.push_back(Vec3f(float(x), float(y), float(z)) * (2 * kRadius) +
+                    Vec3f(float(rng.uniform(-0.2, 0.2)), float(rng.uniform(-0.2, 0.2)),
+                          float(rng.uniform(-0.2, 0.2))) *
+                        kRadius);
+  return p;
+}
+
+void BM_NeighborGridRebuild(benchmark::State& state) {
+  const auto pts = fluidLikePoints(std::size_t(state.range(0)));
+  NeighborGrid grid;
+  NeighborLists nl;
+  for (auto _ : state) {
+    grid.build(pts, kSupport);
+    grid.query(pts, kSupport, nl, true);
+    benchmark::DoNotOptimize(nl.indices.data());
+  }
+  state.SetItemsProcessed(state.iterations() * std::int64_t(pts.size()));
+  state.counters["neighbors_per_particle"] = double(nl.pairCount()) / double(pts.size());
+}
+BENCHMARK(BM_NeighborGridRebuild)
+    ->Arg(59319)
+    ->Arg(250047)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+// Reference: the textbook hash grid (std::unordered_map of cell -> point list), serial.
+void BM_HashGridReference(benchmark::State& state) {
+  const auto pts = fluidLikePoints(std::size_t(state.range(0)));
+  NeighborLists nl;
+  auto key = [](int x, int y, int z) {
+    return (std::uint64_t(std::uint32_t(x) & 0x1fffff)) |
+           (std::uint64_t(std::uint32_t(y) & 0x1fffff) << 21) |
+           (std::uint64_t(std::uint32_t(z) & 0x1fffff) << 42);
+  };
+  const float inv = 1.f / kSupport, r2 = kSupport * kSupport;
+  for (auto _ : state) {
+    std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const Eigen::Vector3i c = (pts[i] * inv).array().floor().cast<int>();
+      cells[key(c.x(), c.y(), c.z())].push_back(std::uint32_t(i));
+    }
+    nl.offsets.assign(pts.size() + 1, 0);
+    nl.indices.clear();
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const Eigen::Vector3i c = (pts[i] * inv).array().floor().cast<int>();
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const auto it = cells.find(key(c.x() + dx, c.y() + dy, c.z() + dz));
+            if (it == cells.end()) continue;
+            for (std::uint32_t j : it->second)
+              if (j != i && (pts[i] - pts[j]).squaredNorm() < r2) nl.indices.push_back(j);
+          }
+      nl.offsets[i + 1] = std::uint32_t(nl.indices.size());
+    }
+    benchmark::DoNotOptimize(nl.indices.data());
+  }
+  state.SetItemsProcessed(state.iterations() * std::int64_t(pts.size()));
+}
+BENCHMARK(BM_HashGridReference)
+    ->Arg(59319)
+    ->Arg(250047)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+void BM_BruteForceReference(benchmark::State& state) {
+  const auto pts = fluidLikePoints(std::size_t(state.range(0)));
+  for (auto _ : state) {
+    NeighborLists nl = bruteForceNeighbors(pts, pts, kSupport, true);
+    benchmark::DoNotOptimize(nl.indices.data());
+  }
+  state.SetItemsProcessed(state.iterations() * std::int64_t(pts.size()));
+}
+BENCHMARK(BM_BruteForceReference)->Arg(4096)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// SPlisHSPlasH's DamBreakModel: a 1 m water cube (39^3 = 59,319 particles of r = 0.0125 m,
+// as SPlisHSPlasH counts it) in the corner of a 4 x 3 x 1.5 m tank.
+std::unique_ptr<Solver> damBreak() {
+  SolverSettings s;
+  s.particle_radius = kRadius;
+  s.kernel = "cubic_spline";
+  s.support_factor = 4;
+  s.pressure_solver = "dfsph";
+  s.density_error_percent = 0.05;
+  s.divergence_error_percent = 0.1;
+  s.cfl_factor = 1;
+  s.max_time_step_seconds = 0.005;
+  s.viscosity = 0.01;
+  auto solver = std::make_unique<Solver>(s);
+  solver->addBoundary(makeBoxMesh(il::Aabb(Vec3f(0, 0, 0), Vec3f(4, 3, 1.5f))), "tank");
+  const float side = 39 * 2 * kRadius;
+  solver->addFluidBlock(il::Aabb(Vec3f(0, 0, 0), Vec3f(side, side, side)), Vec3f::Zero());
+  return solver;
+}
+
+void report(benchmark::State& state, const Solver& solver, std::int64_t steps, double iters,
+            double divIters, double maxErr) {
+  const double n = double(solver.particleCount());
+  state.SetItemsProcessed(steps * std::int64_t(n));
+  state.counters["fluid_particles"] = n;
+  state.counters["boundary_particles"] = double(solver.boundaryPositions().size());
+  state.counters["mean_pressure_iterations"] = iters / double(steps);
+  state.counters["mean_divergence_iterations"] = divIters / double(steps);
+  state.counters["max_density_error_percent"] = maxErr;
+  state.counters["simulated_seconds"] = solver.timeSeconds();
+  const auto mem = solver.memoryUsage();
+  state.counters["fluid_bytes_per_particle"] = double(mem.fluidBytes + mem.neighborBytes) / n;
+  state.counters["boundary_bytes_per_particle"] =
+      double(mem.boundaryBytes) / double(solver.boundaryPositions().size());
+  // SPlisHSPlasH 2.16 on this machine, 2 threads: 7.2e5 particle-steps/s (issue 3).
+  state.counters["vs_splishsplash"] =
+      benchmark::Counter(double(steps) * n / 7.2e5, benchmark::Counter::kIsRate);
+}
+
+void BM_DfsphDamBreakSteps(benchmark::State& state) {
+  auto solver = damBreak();
+  std::int64_t steps = 0;
+  double iters = 0, divIters = 0, maxErr = 0;
+  try {
+    solver->step();  // first step sorts and samples; not representative
+  } catch (const il::RuntimeFailure& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  for (auto _ : state) {
+    try {
+      solver->step();
+    } catch (const il::RuntimeFailure& e) {
+      state.SkipWithError(e.what());
+      break;
+    }
+    ++steps;
+    iters += solver->lastStats().pressureIterations;
+    divIters += solver->lastStats().divergenceIterations;
+    maxErr = std::max(maxErr, solver->lastStats().densityErrorPercent);
+  }
+  report(state, *solver, steps, iters, divIters, maxErr);
+}
+BENCHMARK(BM_DfsphDamBreakSteps)->Iterations(30)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// The issue's full run: 1.0 s simulated (SPlisHSPlasH: 473 steps, 39 s on 2 threads).
+void BM_DfsphDamBreakOneSecond(benchmark::State& state) {
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto solver = damBreak();
+    std::int64_t steps = 0;
+    double iters = 0, divIters = 0, maxErr = 0;
+    solver->addStepCallback([&](const Solver& s) {
+      ++steps;
+      iters += s.lastStats().pressureIterations;
+      divIters += s.lastStats().divergenceIterations;
+      maxErr = std::max(maxErr, s.lastStats().densityErrorPercent);
+    });
+    state.ResumeTiming();
+    try {
+      solver->advance(1.0);
+    } catch (const il::RuntimeFailure& e) {
+      state.SkipWithError(e.what());
+      break;
+    }
+    state.PauseTiming();
+    report(state, *solver, steps, iters, divIters, maxErr);
+    state.counters["steps"] = double(steps);
+    state.ResumeTiming();
+  }
+}
+BENCHMARK(BM_DfsphDamBreakOneSecond)->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
+
+}  // namespace

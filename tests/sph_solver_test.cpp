@@ -1,0 +1,192 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <limits>
+
+#include "core/error.h"
+#include "sph/particle_vtk.h"
+#include "sph/pressure_solver_wcsph.h"
+#include "sph/solver.h"
+
+namespace il::sph {
+namespace {
+
+SolverSettings smallSettings() {
+  SolverSettings s;
+  s.particle_radius = 0.01;
+  return s;
+}
+
+TEST(SolverSettings, ValidateNamesTheJsonPath) {
+  SolverSettings s;
+  EXPECT_NO_THROW(s.validate("/sph"));
+  s.viscosity = -1;
+  try {
+    s.validate("/sph");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/sph/viscosity"), std::string::npos) << e.what();
+  }
+  s = SolverSettings{};
+  s.pressure_solver = "pcisph";
+  EXPECT_THROW(s.validate("/sph"), ConfigError);
+  s = SolverSettings{};
+  s.kernel = "poly6";
+  EXPECT_THROW(s.validate(), ConfigError);
+  s = SolverSettings{};
+  s.max_iterations = 1;  // below min_iterations: reported, not clamped
+  EXPECT_THROW(s.validate(), ConfigError);
+  EXPECT_THROW(Solver{s}, ConfigError);
+}
+
+TEST(PressureSolverRegistry, CreatesByNameAndAcceptsUserMethods) {
+  PressureSolverRegistry r = PressureSolverRegistry::withBuiltins();
+  EXPECT_EQ(r.create("dfsph", SolverSettings{})->name(), "dfsph");
+  EXPECT_EQ(r.create("wcsph", SolverSettings{})->name(), "wcsph");
+  EXPECT_THROW(r.create("iisph", SolverSettings{}), ConfigError);
+  r.add("wcsph2", [](const SolverSettings& s) { return std::make_unique<PressureSolverWCSPH>(s); });
+  SolverSettings s = smallSettings();
+  s.pressure_solver = "wcsph2";
+  EXPECT_NO_THROW(Solver(s, r));
+}
+
+TEST(Solver, NanStopsWithTimeStepAndParticle) {
+  Solver solver(smallSettings());
+  solver.addBoundary(makeBoxMesh(Aabb(Vec3f(0, 0, 0), Vec3f(0.2f, 0.2f, 0.3f))), "tank");
+  solver.addFluidBlock(Aabb(Vec3f(0, 0, 0), Vec3f(0.1f, 0.1f, 0.1f)), Vec3f::Zero());
+  for (int i = 0; i < 3; ++i) solver.step();
+  const std::size_t victim = 17;
+  const ParticleId id = solver.ids()[victim];
+  solver.mutableVelocities()[victim].x() = std::numeric_limits<float>::quiet_NaN();
+  try {
+    solver.step();
+    FAIL() << "no RuntimeFailure";
+  } catch (const RuntimeFailure& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("step 3"), std::string::npos) << m;
+    EXPECT_NE(m.find("t = "), std::string::npos) << m;
+    EXPECT_NE(m.find("particle id " + std::to_string(id)), std::string::npos) << m;
+  }
+}
+
+TEST(Solver, CflBelowMinimumStops) {
+  Solver solver(smallSettings());
+  solver.addFluidBlock(Aabb(Vec3f(0, 0, 0), Vec3f(0.06f, 0.06f, 0.06f)), Vec3f::Zero());
+  solver.mutableVelocities()[5] = Vec3f(0, 0, 1e6f);
+  const ParticleId id = solver.ids()[5];  // the step sorts first: remember the id
+  try {
+    solver.step();
+    FAIL() << "no RuntimeFailure";
+  } catch (const RuntimeFailure& e) {
+    EXPECT_NE(std::string(e.what()).find("min_time_step_seconds"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("particle id " + std::to_string(id)), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Solver, AdvanceEndsExactlyAndCallsBack) {
+  Solver solver(smallSettings());
+  solver.addBoundary(makeBoxMesh(Aabb(Vec3f(0, 0, 0), Vec3f(0.2f, 0.2f, 0.3f))), "tank");
+  solver.addFluidBlock(Aabb(Vec3f(0, 0, 0), Vec3f(0.1f, 0.1f, 0.1f)), Vec3f::Zero());
+  int calls = 0;
+  solver.addStepCallback([&](const Solver&) { ++calls; });
+  const std::size_t steps = solver.advance(0.0123);
+  EXPECT_EQ(solver.timeSeconds(), 0.0123);
+  EXPECT_EQ(std::size_t(calls), steps);
+  EXPECT_GE(steps, 3u);  // 5 ms max step: at least 3
+  solver.advance(0.0377);
+  EXPECT_DOUBLE_EQ(solver.timeSeconds(), 0.05);
+}
+
+// A pressure solver that does nothing: isolates the leak guard from the pressure coupling
+// (Akinci walls alone already stop a single particle at these speeds).
+class NoPressure final : public PressureSolver {
+ public:
+  std::string name() const override { return "none"; }
+  void beginStep(StepContext&, double) override {}
+  double maxTimeStepSeconds(const StepContext&) const override { return 1e30; }
+  void solve(StepContext&, double) override {}
+  void remap(std::span<const std::uint32_t>) override {}
+  std::size_t memoryBytes() const override { return 0; }
+};
+
+double lowestHeight(bool correction, const std::string& method) {
+  SolverSettings s = smallSettings();
+  s.gravity = Vec3d::Zero();
+  s.boundary_correction = correction;
+  s.pressure_solver = method;
+  PressureSolverRegistry registry = PressureSolverRegistry::withBuiltins();
+  registry.add("none", [](const SolverSettings&) { return std::make_unique<NoPressure>(); });
+  Solver solver(s, registry);
+  TriangleMesh plane;
+  plane.vertices = {Vec3f(-1, -1, 0), Vec3f(1, -1, 0), Vec3f(-1, 1, 0), Vec3f(1, 1, 0)};
+  plane.triangles = {{0, 1, 2}, {1, 3, 2}};
+  solver.addBoundary(plane, "floor");
+  solver.addParticle(Vec3f(0.003f, 0.001f, 0.05f), Vec3f(0, 0, -20));
+  double lowest = 1;
+  for (int i = 0; i < 40; ++i) {
+    solver.step();
+    lowest = std::min(lowest, double(solver.positions()[0].z()));
+  }
+  return lowest;
+}
+
+TEST(Solver, LeakGuardKeepsFastParticleOutOfTheWall) {
+  EXPECT_LT(lowestHeight(false, "none"), 0.0) << "the test would not detect a leak";
+  EXPECT_GE(lowestHeight(true, "none"), 0.5 * 0.01 * 0.999);
+  for (const std::string method : {"dfsph", "wcsph"})
+    EXPECT_GE(lowestHeight(true, method), 0.5 * 0.01 * 0.999) << method;
+  // Akinci walls alone stop it under DFSPH. Under WCSPH (B = 50 kPa, c = 18.7 m/s) the
+  // particle at ~Mach 1 reaches the wall plane, where the boundary density gradient
+  // vanishes, and passes: the case the guard exists for.
+  EXPECT_GT(lowestHeight(false, "dfsph"), 0.0);
+}
+
+TEST(Solver, KinematicBoundaryMovesWithItsVelocity) {
+  Solver solver(smallSettings());
+  const std::size_t b =
+      solver.addBoundary(makeBoxMesh(Aabb(Vec3f(0, 0, 0), Vec3f(0.05f, 0.05f, 0.05f))), "stirrer");
+  solver.addFluidBlock(Aabb(Vec3f(0.2f, 0, 0), Vec3f(0.26f, 0.06f, 0.06f)), Vec3f::Zero());
+  solver.setBoundaryTransform(b, Affine3f::Identity(), Vec3f(0.5f, 0, 0), Vec3f(0, 0, 1));
+  solver.advance(0.1);
+  const Affine3f& t = solver.boundary(b).worldFromObject();
+  EXPECT_NEAR(t.translation().x(), 0.05f, 1e-5f);
+  EXPECT_NEAR(Eigen::AngleAxisf(t.linear()).angle(), 0.1f, 1e-4f);
+  const Vec3f first = t * solver.boundary(b).localPositions()[0];
+  solver.step();  // boundary particles are placed at the pose the step started from
+  EXPECT_TRUE(solver.boundaryPositions()[0].isApprox(first, 1e-5f));
+  EXPECT_THROW(solver.setBoundaryTransform(7, Affine3f::Identity(), Vec3f::Zero(), Vec3f::Zero()),
+               ConfigError);
+}
+
+TEST(Solver, SortingKeepsIdsAndWritesVtk) {
+  SolverSettings s = smallSettings();
+  s.sort_interval = 2;
+  Solver solver(s);
+  solver.addBoundary(makeBoxMesh(Aabb(Vec3f(0, 0, 0), Vec3f(0.2f, 0.2f, 0.3f))), "tank");
+  const std::size_t n =
+      solver.addFluidBlock(Aabb(Vec3f(0, 0, 0), Vec3f(0.1f, 0.1f, 0.1f)), Vec3f::Zero());
+  for (int i = 0; i < 6; ++i) solver.step();
+  std::vector<ParticleId> ids(solver.ids().begin(), solver.ids().end());
+  std::sort(ids.begin(), ids.end());
+  ASSERT_EQ(ids.size(), n);
+  for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(ids[i], i);
+  std::vector<std::uint8_t> keep(n, 1);
+  keep[0] = 0;
+  const ParticleId gone = solver.ids()[0];
+  solver.removeParticles(keep);
+  EXPECT_EQ(solver.particleCount(), n - 1);
+  for (ParticleId id : solver.ids()) EXPECT_NE(id, gone);
+  solver.step();
+  EXPECT_EQ(solver.addParticle(Vec3f(0.05f, 0.05f, 0.15f), Vec3f::Zero()), n);
+  solver.step();
+  const auto dir = std::filesystem::path(IL_TEST_OUTPUT_DIR) / "sph";
+  std::filesystem::create_directories(dir);
+  writeParticlesVtk(dir / "frame.vtk", solver);
+  writeBoundaryVtk(dir / "boundary.vtk", solver);
+  EXPECT_GT(std::filesystem::file_size(dir / "frame.vtk"), n * 12);
+  EXPECT_GT(std::filesystem::file_size(dir / "boundary.vtk"), 100u);
+}
+
+}  // namespace
+}  // namespace il::sph
