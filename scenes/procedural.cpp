@@ -90,14 +90,65 @@ TriangleMesh makeChair() {
   return m;
 }
 
+TriangleMesh makeCup(float outerRadius, float height, float thickness, int segments) {
+  TriangleMesh m;
+  const float pi = std::numbers::pi_v<float>, inner = outerRadius - thickness;
+  // Four rings per angle: outer bottom, outer top, inner top, inner bottom.
+  for (int s = 0; s < segments; ++s) {
+    const float phi = 2.f * pi * static_cast<float>(s) / static_cast<float>(segments);
+    const Vec3f dir(std::cos(phi), std::sin(phi), 0.f);
+    m.vertices.push_back(outerRadius * dir);
+    m.vertices.push_back(outerRadius * dir + Vec3f(0, 0, height));
+    m.vertices.push_back(inner * dir + Vec3f(0, 0, height));
+    m.vertices.push_back(inner * dir + Vec3f(0, 0, thickness));
+  }
+  const auto bottom = static_cast<std::uint32_t>(m.vertices.size());
+  m.vertices.push_back(Vec3f::Zero());
+  m.vertices.push_back(Vec3f(0, 0, thickness));
+  const auto n = static_cast<std::uint32_t>(segments);
+  const auto quad = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t d) {
+    m.triangles.push_back({a, b, c});
+    m.triangles.push_back({a, c, d});
+  };
+  for (std::uint32_t s = 0; s < n; ++s) {
+    const std::uint32_t a = 4 * s, b = 4 * ((s + 1) % n);
+    quad(a, b, b + 1, a + 1);                           // outer wall, normal outwards
+    quad(a + 1, b + 1, b + 2, a + 2);                   // rim, normal up
+    quad(a + 2, b + 2, b + 3, a + 3);                   // inner wall, normal to the axis
+    m.triangles.push_back({bottom, b, a});              // outer bottom, normal down
+    m.triangles.push_back({bottom + 1, a + 3, b + 3});  // inner bottom, normal up
+  }
+  return m;
+}
+
+TriangleMesh makeCar() {
+  TriangleMesh m = makeBox(Vec3f(1.0f, 0.42f, 0.18f), Vec3f(0, 0, 0.17f));  // body
+  m.append(makeBox(Vec3f(0.5f, 0.36f, 0.15f), Vec3f(0.05f, 0, 0.33f)));     // cabin
+  const float wheelRadius = 0.08f, wheelWidth = 0.06f;
+  for (int i = 0; i < 4; ++i) {
+    TriangleMesh wheel = makeCylinder(wheelRadius, wheelWidth, 24);
+    // The cylinder runs along z from 0; turn it to run along y, centred on its axle.
+    Affine3f place = Affine3f::Identity();
+    place.translate(Vec3f((i & 1) ? 0.32f : -0.32f, (i & 2) ? 0.2f : -0.2f, wheelRadius));
+    place.rotate(Eigen::AngleAxisf(0.5f * std::numbers::pi_v<float>, Vec3f::UnitX()));
+    place.translate(Vec3f(0, 0, -0.5f * wheelWidth));
+    wheel.transform(place);
+    m.append(wheel);
+  }
+  return m;
+}
+
 std::vector<std::string> builtinMeshNames() {
-  return {"box", "chair", "cylinder", "sphere"};
+  return {"box", "car", "chair", "cup", "cylinder", "paddle", "sphere"};
 }
 
 TriangleMesh builtinMesh(const std::string& name) {
   if (name == "box") return makeBox(Vec3f(0.5f, 0.5f, 0.5f), Vec3f(0, 0, 0.25f));
+  if (name == "car") return makeCar();
   if (name == "chair") return makeChair();
+  if (name == "cup") return makeCup();
   if (name == "cylinder") return makeCylinder(0.15f, 0.5f);
+  if (name == "paddle") return makeBox(Vec3f(0.02f, 0.08f, 0.25f), Vec3f(0, 0, 0.125f));
   if (name == "sphere") return makeSphere(0.15f);
   std::string valid;
   for (const auto& n : builtinMeshNames()) valid += (valid.empty() ? "" : ", ") + n;

@@ -14,6 +14,7 @@
 #include "drivers/composite_driver.h"
 #include "drivers/replay_driver.h"
 #include "drivers/rigid_driver.h"
+#include "drivers/sph_driver.h"
 #include "landscape/field_export.h"
 #include "landscape/signature_io.h"
 #include "landscape/signature_plot.h"
@@ -27,9 +28,52 @@ double secondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-std::unique_ptr<drivers::MotionDriver> makeDriver(const Scene& scene, std::size_t index,
-                                                  std::uint64_t seed) {
+/// Where the runner keeps the fluid drivers it built, for run.json.
+using FluidDrivers = std::vector<const drivers::SphDriver*>;
+
+std::unique_ptr<drivers::MotionDriver> makeSphDriver(const Scene& scene, std::size_t index,
+                                                     std::uint64_t seed,
+                                                     const std::filesystem::path& framesDir) {
   const DriverSpec& spec = scene.drivers[index];
+  drivers::SphDriverSettings settings = spec.sph;
+  settings.seed = Rng::mix(seed, 100 + index);
+  for (std::size_t k = 0; k < settings.emitters.size(); ++k) {
+    if (auto* box = std::get_if<sph::BoxEmitterSettings>(&settings.emitters[k])) {
+      box->seed = Rng::mix(settings.seed, k);
+    }
+  }
+  if (!framesDir.empty() && scene.output.particles_vtk_fps > 0) {
+    settings.frames_directory = framesDir / ("particles_" + std::to_string(index));
+    settings.frames_per_second = scene.output.particles_vtk_fps;
+  }
+  std::vector<drivers::SphBoundaryMesh> boundaries;
+  if (spec.object_is_boundary) boundaries.push_back({"object", scene.object.load(), false});
+  for (std::size_t k = 0; k < spec.boundaries.size(); ++k) {
+    const SphBoundarySpec& b = spec.boundaries[k];
+    boundaries.push_back({"boundary_" + std::to_string(k),
+                          b.box ? sph::makeBoxMesh(b.box->aabb()) : b.shape.load(), b.container});
+  }
+  std::optional<TriangleMesh> stirrer;
+  if (spec.stirrer) stirrer = spec.stirrer->load();
+  try {
+    return std::make_unique<drivers::SphDriver>(std::move(settings), std::move(boundaries),
+                                                std::move(stirrer));
+  } catch (const ConfigError& e) {
+    throw ConfigError(scene.source.string() + ": /drivers/" + std::to_string(index) + ": " +
+                      e.what());
+  }
+}
+
+std::unique_ptr<drivers::MotionDriver> makeDriver(const Scene& scene, std::size_t index,
+                                                  std::uint64_t seed,
+                                                  const std::filesystem::path& framesDir,
+                                                  FluidDrivers* fluids) {
+  const DriverSpec& spec = scene.drivers[index];
+  if (spec.type == "sph") {
+    auto driver = makeSphDriver(scene, index, seed, framesDir);
+    if (fluids) fluids->push_back(static_cast<const drivers::SphDriver*>(driver.get()));
+    return driver;
+  }
   if (spec.type == "rigid") {
     drivers::RigidDriverSettings settings;
     settings.particle_count = spec.particle_count;
@@ -115,15 +159,36 @@ landscape::InteractionSpace makeSpace(const Scene& scene, const TriangleMesh& ob
   return space;
 }
 
+std::unique_ptr<drivers::MotionDriver> buildDrivers(const Scene& scene, std::uint64_t seed,
+                                                    const std::filesystem::path& framesDir,
+                                                    FluidDrivers* fluids) {
+  if (scene.drivers.size() == 1) return makeDriver(scene, 0, seed, framesDir, fluids);
+  auto composite = std::make_unique<drivers::CompositeDriver>();
+  for (std::size_t i = 0; i < scene.drivers.size(); ++i) {
+    composite->add(makeDriver(scene, i, seed, framesDir, fluids));
+  }
+  return composite;
+}
+
+nlohmann::json fluidReport(const FluidDrivers& fluids) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const drivers::SphDriver* d : fluids) {
+    const auto& flow = d->flow();
+    out.push_back({{"fluid_particles", d->solver().particleCount()},
+                   {"boundary_particles", d->solver().boundaryPositions().size()},
+                   {"steps", d->solver().stepCount()},
+                   {"emitted", flow.emittedCount()},
+                   {"deleted", flow.deleted().total()},
+                   {"tracked", d->particles().size()},
+                   {"frames_vtk", d->framesWritten()}});
+  }
+  return out;
+}
+
 }  // namespace
 
 std::unique_ptr<drivers::MotionDriver> makeDrivers(const Scene& scene, std::uint64_t seed) {
-  if (scene.drivers.size() == 1) return makeDriver(scene, 0, seed);
-  auto composite = std::make_unique<drivers::CompositeDriver>();
-  for (std::size_t i = 0; i < scene.drivers.size(); ++i) {
-    composite->add(makeDriver(scene, i, seed));
-  }
-  return composite;
+  return buildDrivers(scene, seed, {}, nullptr);
 }
 
 void capture(drivers::MotionDriver& driver, landscape::Recorder& recorder,
@@ -157,7 +222,10 @@ RunResult runScene(const Scene& scene, const RunOptions& options) {
   result.timings.sensors = secondsSince(start);
 
   start = Clock::now();
-  auto driver = makeDrivers(scene, seed);
+  FluidDrivers fluids;
+  const bool frames = options.write_visuals && !options.output_dir.empty();
+  auto driver =
+      buildDrivers(scene, seed, frames ? options.output_dir : std::filesystem::path(), &fluids);
   landscape::Recorder recorder(field, scene.capture.max_samples);
   capture(*driver, recorder, scene.capture, options.progress);
   result.timings.capture = secondsSince(start);
@@ -204,6 +272,7 @@ RunResult runScene(const Scene& scene, const RunOptions& options) {
                                 {"frames", recorder.frameTimes().size()},
                                 {"samples", result.samples},
                                 {"recorder_bytes", result.recorder_bytes},
+                                {"fluid", fluidReport(fluids)},
                                 {"timings_seconds",
                                  {{"sensors", result.timings.sensors},
                                   {"capture", result.timings.capture},

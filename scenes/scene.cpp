@@ -63,6 +63,171 @@ void readMesh(ObjectReader& r, MeshSpec& m, const std::filesystem::path& sceneDi
   }
 }
 
+Vec3d toVec(const std::array<double, 3>& a) {
+  return Vec3d(a[0], a[1], a[2]);
+}
+
+/// Reads an optional 3-vector key into an Eigen vector.
+void optionalVec(ObjectReader& r, const std::string& key, Vec3d& out) {
+  std::array<double, 3> a{out.x(), out.y(), out.z()};
+  r.optional(key, a);
+  out = toVec(a);
+}
+
+void readSolver(ObjectReader r, sph::SolverSettings& s) {
+  r.optional("particle_radius", s.particle_radius);
+  r.optional("rest_density", s.rest_density);
+  r.optional("kernel", s.kernel);
+  r.optional("support_factor", s.support_factor);
+  r.optional("pressure_solver", s.pressure_solver);
+  r.optional("density_error_percent", s.density_error_percent);
+  r.optional("divergence_error_percent", s.divergence_error_percent);
+  r.optional("min_iterations", s.min_iterations);
+  r.optional("max_iterations", s.max_iterations);
+  r.optional("divergence_solve", s.divergence_solve);
+  r.optional("warm_start", s.warm_start);
+  r.optional("wcsph_stiffness", s.wcsph_stiffness);
+  r.optional("wcsph_exponent", s.wcsph_exponent);
+  r.optional("viscosity", s.viscosity);
+  optionalVec(r, "gravity", s.gravity);
+  r.optional("cfl_factor", s.cfl_factor);
+  r.optional("min_time_step_seconds", s.min_time_step_seconds);
+  r.optional("max_time_step_seconds", s.max_time_step_seconds);
+  r.optional("sort_interval", s.sort_interval);
+  r.optional("boundary_correction", s.boundary_correction);
+  r.optional("boundary_min_distance_factor", s.boundary_min_distance_factor);
+  r.finish();
+}
+
+sph::RegionBox readRegion(ObjectReader r) {
+  sph::RegionBox b;
+  b.min = toVec(r.required<std::array<double, 3>>("min"));
+  b.max = toVec(r.required<std::array<double, 3>>("max"));
+  r.finish();
+  return b;
+}
+
+void readTiming(ObjectReader& r, sph::EmissionTiming& t) {
+  r.optional("start_seconds", t.start_seconds);
+  r.optional("stop_seconds", t.stop_seconds);
+  r.optional("lifetime_seconds", t.lifetime_seconds);
+}
+
+drivers::SphEmitterSettings readEmitter(ObjectReader r) {
+  const auto type = r.required<std::string>("type");
+  if (type == "box") {
+    sph::BoxEmitterSettings e;
+    e.min = toVec(r.required<std::array<double, 3>>("min"));
+    e.max = toVec(r.required<std::array<double, 3>>("max"));
+    optionalVec(r, "velocity", e.velocity);
+    r.optional("rate_per_second", e.rate_per_second);
+    r.optional("volume_flow_m3_per_second", e.volume_flow_m3_per_second);
+    readTiming(r, e.timing);
+    r.finish();
+    return e;
+  }
+  if (type == "nozzle") {
+    sph::NozzleEmitterSettings e;
+    e.centre = toVec(r.required<std::array<double, 3>>("centre"));
+    optionalVec(r, "direction", e.direction);
+    r.optional("radius_metres", e.radius_metres);
+    r.optional("speed_metres_per_second", e.speed_metres_per_second);
+    r.optional("volume_flow_m3_per_second", e.volume_flow_m3_per_second);
+    readTiming(r, e.timing);
+    r.finish();
+    return e;
+  }
+  r.fail("type", "is '" + type + "' (valid: box, nozzle)");
+}
+
+std::vector<KeyframeSpec> readKeyframes(ObjectReader& r, const std::string& file) {
+  std::vector<KeyframeSpec> out;
+  const auto keys = r.array("keyframes");
+  if (keys.empty()) r.fail("keyframes", "must hold at least one keyframe");
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    ObjectReader k(*keys[i], r.childPath("keyframes") + "/" + std::to_string(i), file);
+    KeyframeSpec key;
+    key.time_seconds = k.required<double>("time_seconds");
+    k.optional("translate", key.translate);
+    k.optional("rotate_deg", key.rotate_deg);
+    k.finish();
+    if (i > 0 && !(key.time_seconds > out.back().time_seconds)) {
+      k.fail("time_seconds", "must be greater than the previous keyframe's");
+    }
+    out.push_back(key);
+  }
+  return out;
+}
+
+void readSphDriver(ObjectReader& r, DriverSpec& d, const std::filesystem::path& sceneDir,
+                   const std::string& file) {
+  drivers::SphDriverSettings& s = d.sph;
+  readSolver(r.object("solver"), s.solver);
+  const auto blocks = r.array("fluid_blocks");
+  for (std::size_t i = 0; i < blocks.size(); ++i) {
+    ObjectReader b(*blocks[i], r.childPath("fluid_blocks") + "/" + std::to_string(i), file);
+    drivers::SphFluidBlock block;
+    block.min = toVec(b.required<std::array<double, 3>>("min"));
+    block.max = toVec(b.required<std::array<double, 3>>("max"));
+    optionalVec(b, "velocity", block.velocity);
+    b.finish();
+    s.fluid_blocks.push_back(block);
+  }
+  const auto boundaries = r.array("boundaries");
+  for (std::size_t i = 0; i < boundaries.size(); ++i) {
+    ObjectReader b(*boundaries[i], r.childPath("boundaries") + "/" + std::to_string(i), file);
+    SphBoundarySpec spec;
+    if (b.has("box")) {
+      spec.box = readRegion(b.object("box"));
+    } else {
+      readMesh(b, spec.shape, sceneDir, file);
+    }
+    b.optional("container", spec.container);
+    b.finish();
+    d.boundaries.push_back(spec);
+  }
+  r.optional("object_is_boundary", d.object_is_boundary);
+  const auto emitters = r.array("emitters");
+  for (std::size_t i = 0; i < emitters.size(); ++i) {
+    s.emitters.push_back(readEmitter(
+        ObjectReader(*emitters[i], r.childPath("emitters") + "/" + std::to_string(i), file)));
+  }
+  const auto sinks = r.array("sinks");
+  for (std::size_t i = 0; i < sinks.size(); ++i) {
+    s.sinks.push_back(
+        readRegion(ObjectReader(*sinks[i], r.childPath("sinks") + "/" + std::to_string(i), file)));
+  }
+  if (r.has("kill_box")) s.kill_box = readRegion(r.object("kill_box"));
+  if (r.has("wind_tunnel")) {
+    ObjectReader w = r.object("wind_tunnel");
+    sph::WindTunnelSettings t;
+    t.min = toVec(w.required<std::array<double, 3>>("min"));
+    t.max = toVec(w.required<std::array<double, 3>>("max"));
+    w.optional("speed_metres_per_second", t.speed_metres_per_second);
+    w.optional("buffer_layers", t.buffer_layers);
+    w.optional("fill", t.fill);
+    w.optional("walls", t.walls);
+    w.finish();
+    s.wind_tunnel = t;
+  }
+  if (r.has("stirrer")) {
+    ObjectReader st = r.object("stirrer");
+    d.stirrer.emplace();
+    readMesh(st, *d.stirrer, sceneDir, file);
+    d.keyframes = readKeyframes(st, file);
+    st.finish();
+    for (const KeyframeSpec& k : d.keyframes) {
+      drivers::RigidKeyframe key;
+      key.time_seconds = k.time_seconds;
+      key.translation = toVec(k.translate).cast<float>();
+      key.rotation = rotationFromDegrees(k.rotate_deg);
+      s.stirrer_keyframes.push_back(key);
+    }
+  }
+  r.optional("tracked_particle_count", s.tracked_particle_count);
+  r.optional("duration_seconds", s.duration_seconds);
+}
+
 DriverSpec readDriver(ObjectReader r, const std::filesystem::path& sceneDir,
                       const std::string& file) {
   DriverSpec d;
@@ -71,26 +236,15 @@ DriverSpec readDriver(ObjectReader r, const std::filesystem::path& sceneDir,
     readMesh(r, d.shape, sceneDir, file);
     r.optional("particle_count", d.particle_count);
     if (d.particle_count == 0) r.fail("particle_count", "must be > 0");
-    const auto keys = r.array("keyframes");
-    if (keys.empty()) r.fail("keyframes", "must hold at least one keyframe");
-    for (std::size_t i = 0; i < keys.size(); ++i) {
-      ObjectReader k(*keys[i], r.childPath("keyframes") + "/" + std::to_string(i), file);
-      KeyframeSpec key;
-      key.time_seconds = k.required<double>("time_seconds");
-      k.optional("translate", key.translate);
-      k.optional("rotate_deg", key.rotate_deg);
-      k.finish();
-      if (i > 0 && !(key.time_seconds > d.keyframes.back().time_seconds)) {
-        k.fail("time_seconds", "must be greater than the previous keyframe's");
-      }
-      d.keyframes.push_back(key);
-    }
+    d.keyframes = readKeyframes(r, file);
   } else if (d.type == "replay") {
     d.file =
         std::filesystem::absolute(sceneDir / r.required<std::string>("file")).lexically_normal();
     r.optional("time_offset_seconds", d.time_offset_seconds);
+  } else if (d.type == "sph") {
+    readSphDriver(r, d, sceneDir, file);
   } else {
-    r.fail("type", "is '" + d.type + "' (valid: rigid, replay)");
+    r.fail("type", "is '" + d.type + "' (valid: rigid, replay, sph)");
   }
   r.finish();
   return d;
@@ -180,6 +334,9 @@ Scene parseScene(const std::string& text, const std::filesystem::path& source) {
   for (std::size_t i = 0; i < drivers.size(); ++i) {
     s.drivers.push_back(
         readDriver(ObjectReader(*drivers[i], "/drivers/" + std::to_string(i), file), dir, file));
+    if (s.drivers.back().type == "sph") {
+      validateIn(s.drivers.back().sph, "/drivers/" + std::to_string(i), file);
+    }
   }
 
   ObjectReader capture = root.object("capture");
@@ -224,6 +381,10 @@ Scene parseScene(const std::string& text, const std::filesystem::path& source) {
   output.optional("trajectories_vtk", s.output.trajectories_vtk);
   output.optional("fields_vdb", s.output.fields_vdb);
   output.optional("sensor_index_vdb", s.output.sensor_index_vdb);
+  output.optional("particles_vtk_fps", s.output.particles_vtk_fps);
+  if (!std::isfinite(s.output.particles_vtk_fps) || s.output.particles_vtk_fps < 0.0) {
+    output.fail("particles_vtk_fps", "must be finite and >= 0");
+  }
   output.finish();
   root.finish();
 
@@ -234,6 +395,10 @@ Scene parseScene(const std::string& text, const std::filesystem::path& source) {
   for (const DriverSpec& d : s.drivers) {
     if (!d.shape.resolved.empty()) hasher.updateFile(d.shape.resolved);
     if (!d.file.empty()) hasher.updateFile(d.file);
+    for (const SphBoundarySpec& b : d.boundaries) {
+      if (!b.shape.resolved.empty()) hasher.updateFile(b.shape.resolved);
+    }
+    if (d.stirrer && !d.stirrer->resolved.empty()) hasher.updateFile(d.stirrer->resolved);
   }
   s.hash = hasher.hex();
   return s;

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/mesh.h"
+#include "drivers/sph_driver.h"
 #include "landscape/encoder.h"
 #include "landscape/recorder.h"
 #include "landscape/sensor_field.h"
@@ -52,9 +53,17 @@ struct KeyframeSpec {
   std::array<double, 3> rotate_deg{0, 0, 0};
 };
 
+/// A boundary mesh of an SPH driver.
+struct SphBoundarySpec {
+  MeshSpec shape;  ///< JSON: mesh, units, transform
+  /// JSON `box`: {min, max} instead of a mesh, a closed box (a tank: set container).
+  std::optional<sph::RegionBox> box;
+  bool container = false;  ///< the fluid is inside this closed mesh (a tank)
+};
+
 /// One motion driver. `type` selects which fields apply.
 struct DriverSpec {
-  std::string type;  ///< "rigid" or "replay"
+  std::string type;  ///< "rigid", "replay" or "sph"
   // rigid
   MeshSpec shape;  ///< the moving mesh (JSON: mesh, units, transform at the driver level)
   std::size_t particle_count = 2000;
@@ -62,6 +71,12 @@ struct DriverSpec {
   // replay
   std::filesystem::path file;
   double time_offset_seconds = 0.0;
+  // sph: solver, fluid, emitters, sinks, tunnel and stirrer keyframes (keys = field names);
+  // meshes are loaded by the runner. Seeds are derived from the scene seed by the runner.
+  drivers::SphDriverSettings sph;
+  std::vector<SphBoundarySpec> boundaries;
+  bool object_is_boundary = true;  ///< the observed object is a solid wall of the fluid
+  std::optional<MeshSpec> stirrer;
 };
 
 /// Where sensors observe: object bounds plus margin, or an explicit box.
@@ -77,6 +92,8 @@ struct OutputSpec {
   bool trajectories_vtk = true;
   bool fields_vdb = true;
   bool sensor_index_vdb = true;
+  /// Fluid frames (VTK) per second of each sph driver, under particles_<driver>/; 0 = none.
+  double particles_vtk_fps = 0.0;
 };
 
 struct Scene {

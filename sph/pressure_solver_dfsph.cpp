@@ -156,9 +156,12 @@ void PressureSolverDFSPH::beginStep(StepContext& c, double previousDt) {
   c.stats->divergenceErrorPercent = 0;
   if (!divergenceSolve_ || n == 0) return;
   if (warmStart_) {
+    // Only where the fluid still compresses (as SPlisHSPlasH): last step's stiffness
+    // applied to a particle that now separates would push it apart for nothing.
+    computeDivergence(c, true);
     tbb::parallel_for(Range(0, n), [&](const Range& r) {
       for (std::size_t i = r.begin(); i != r.end(); ++i) {
-        k_[i] = 0.5f * kDivergence_[i];
+        k_[i] = source_[i] > 0.f ? 0.5f * kDivergence_[i] : 0.f;
         kDivergence_[i] = k_[i];
       }
     });
@@ -192,9 +195,11 @@ void PressureSolverDFSPH::solve(StepContext& c, double dt) {
   const float dt2 = float(dt * dt);
   if (warmStart_ && n > 0) {
     // kDensity_ holds the previous step's kappa (1/s^2 units); k = kappa dt^2 for this dt.
+    // Only particles predicted to be compressed get it (see the divergence solve).
+    computeDensityError(c, dt);
     tbb::parallel_for(Range(0, n), [&](const Range& r) {
       for (std::size_t i = r.begin(); i != r.end(); ++i) {
-        k_[i] = 0.5f * kDensity_[i] * dt2;
+        k_[i] = source_[i] > 0.f ? 0.5f * kDensity_[i] * dt2 : 0.f;
         kDensity_[i] = k_[i];
       }
     });
@@ -217,11 +222,17 @@ void PressureSolverDFSPH::solve(StepContext& c, double dt) {
   }
   const float rho0 = c.restDensity;
   const float invDt2 = invDt * invDt;
+  // Both solves push with the same operator: over this step the divergence solve's
+  // impulse (stiffness k_v, m^2/s) is the pressure kappa_v = k_v / dt. At rest it carries
+  // part of the weight of the fluid (its warm start is applied first), so leaving it out
+  // under-reports the hydrostatic pressure by about 10 %.
+  const bool withDivergence = divergenceSolve_ && kDivergence_.size() == n;
   tbb::parallel_for(Range(0, n), [&](const Range& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       const float ratio = c.densityRatios[i];
       kDensity_[i] *= invDt2;
-      c.pressures[i] = kDensity_[i] * rho0 * ratio * ratio;
+      const float kappa = kDensity_[i] + (withDivergence ? kDivergence_[i] * invDt : 0.f);
+      c.pressures[i] = kappa * rho0 * ratio * ratio;
     }
   });
   c.stats->pressureIterations = iter;

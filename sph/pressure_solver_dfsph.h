@@ -19,9 +19,13 @@ namespace il::sph {
 /// removes compression; the density solve only corrects predicted compression.
 ///
 /// Warm start (optional): each solve first applies half of the previous step's total
-/// stiffness. The reported pressure is p_i = kappa_i rho0 (rho_i/rho0)^2 with kappa_i the
-/// total stiffness of the constant-density solve (warm start included), which makes the
-/// pressure acceleration equal -grad p / rho.
+/// stiffness to the particles that still compress (positive divergence or predicted
+/// density error), as SPlisHSPlasH does.
+///
+/// The reported pressure is p_i = kappa_i rho0 (rho_i/rho0)^2 with kappa_i the total
+/// stiffness of the step (constant-density kappa plus the divergence-free solve's
+/// stiffness / dt, warm starts included), which makes the step's pressure acceleration
+/// equal -grad p / rho.
 class PressureSolverDFSPH final : public PressureSolver {
  public:
   explicit PressureSolverDFSPH(const SolverSettings& settings);

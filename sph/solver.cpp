@@ -86,7 +86,9 @@ void Solver::removeParticles(std::span<const std::uint8_t> keep) {
 }
 
 std::size_t Solver::addBoundary(const TriangleMesh& mesh, const std::string& name) {
-  boundaries_.push_back(std::make_unique<BoundaryObject>(name, mesh, 2.f * radius_, kernel_));
+  // 1.5 r as SPlisHSPlasH's regular triangle sampling: finer than the fluid spacing 2r, so
+  // that the boundary density has no holes a particle could slip through between samples.
+  boundaries_.push_back(std::make_unique<BoundaryObject>(name, mesh, 1.5f * radius_, kernel_));
   boundaryDirty_ = true;
   return boundaries_.size() - 1;
 }

@@ -66,7 +66,7 @@ class Solver {
   /// Removes the particles with keep[i] == 0 (sinks); ids of the others are unchanged.
   void removeParticles(std::span<const std::uint8_t> keep);
 
-  /// @brief Samples `meshInObject` into boundary particles at spacing 2r (Akinci 2012).
+  /// @brief Samples `meshInObject` into boundary particles at spacing 1.5r (Akinci 2012).
   /// @return the boundary's index. @throw DataError for an unusable mesh.
   std::size_t addBoundary(const TriangleMesh& meshInObject, const std::string& name);
   /// @brief Sets a boundary's pose and its velocities (m/s and rad/s; rotation about the

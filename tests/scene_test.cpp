@@ -102,3 +102,53 @@ TEST(Scene, HashChangesWithTheMeshFileContents) {
 
 }  // namespace
 }  // namespace il::scenes
+
+namespace il::scenes {
+namespace {
+
+TEST(Scene, SphDriverKeysAndTheirErrorsNameTheJsonPath) {
+  const std::string head =
+      R"({ "object": { "mesh": "builtin:cup" }, "drivers": [ { "type": "sph", )";
+  const std::string nozzle = R"("emitters": [ { "type": "nozzle", "centre": [0, 0, 0.4] }, )";
+  writeTextAtomically(kDir / "sph.json",
+                      head + nozzle + R"({ "type": "box", "min": [0,0,0], "max": [1,1,1] } ],
+                        "solver": { "particle_radius": 0.01 }, "tracked_particle_count": 100,
+                        "boundaries": [ { "box": { "min": [-1,-1,-1], "max": [1,1,1] }, "container": true } ],
+                        "stirrer": { "mesh": "builtin:paddle", "keyframes": [ { "time_seconds": 0 } ] } } ] })");
+  const Scene s = loadScene(kDir / "sph.json");
+  ASSERT_EQ(s.drivers[0].type, "sph");
+  EXPECT_EQ(s.drivers[0].sph.emitters.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.drivers[0].sph.solver.particle_radius, 0.01);
+  EXPECT_EQ(s.drivers[0].sph.tracked_particle_count, 100u);
+  EXPECT_TRUE(s.drivers[0].boundaries[0].container);
+  EXPECT_EQ(s.drivers[0].sph.stirrer_keyframes.size(), 1u);
+
+  expectError<ConfigError>(
+      head + nozzle +
+          R"({ "type": "box", "min": [0,0,0], "max": [1,1,1], "rate_per_second": -5 } ] } ] })",
+      "/drivers/0/emitters/1/rate_per_second");
+  expectError<ConfigError>(
+      head + nozzle + R"({ "type": "box", "min": [0,0,0], "max": [1,1,1], "rate": 5 } ] } ] })",
+      "/drivers/0/emitters/1/rate: unknown key");
+  expectError<ConfigError>(head + R"("solver": { "viscosty": 0.1 } } ] })",
+                           "/drivers/0/solver/viscosty: unknown key");
+  expectError<ConfigError>(head + R"("solver": { "particle_radius": -1 } } ] })",
+                           "/drivers/0/solver/particle_radius");
+  expectError<ConfigError>(
+      head + R"("wind_tunnel": { "min": [0,0,0], "max": [1,1,1], "walls": "periodic" } } ] })",
+      "/drivers/0/wind_tunnel/walls");
+  expectError<ConfigError>(head + R"("emitters": [ { "type": "hose" } ] } ] })",
+                           "/drivers/0/emitters/0/type");
+  expectError<ConfigError>(head + R"("kill_box": { "min": [0,0,0] } } ] })",
+                           "/drivers/0/kill_box/max is required");
+}
+
+TEST(Scene, FluidLibraryScenesLoad) {
+  for (const char* name : {"pour_cup", "stir_cup", "wind_car", "dam_break"}) {
+    const Scene s = loadScene(resolveScenePath(name));
+    EXPECT_EQ(s.drivers[0].type, "sph") << name;
+  }
+}
+
+}  // namespace
+}  // namespace il::scenes

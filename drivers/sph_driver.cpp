@@ -1,0 +1,211 @@
+#include "drivers/sph_driver.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "core/error.h"
+#include "sph/fluid_fill.h"
+#include "sph/particle_vtk.h"
+
+namespace il::drivers {
+namespace {
+
+constexpr ParticleId kVacant = ~ParticleId(0);
+
+std::string indexed(const std::string& path, const char* key, std::size_t i) {
+  return path + "/" + key + "/" + std::to_string(i);
+}
+
+std::filesystem::path framePath(const std::filesystem::path& dir, const char* stem,
+                                std::size_t frame) {
+  char name[64];
+  std::snprintf(name, sizeof name, "%s_%06zu.vtk", stem, frame);
+  return dir / name;
+}
+
+}  // namespace
+
+void SphDriverSettings::validate(const std::string& path) const {
+  solver.validate(path + "/solver");
+  for (std::size_t i = 0; i < fluid_blocks.size(); ++i) {
+    const SphFluidBlock& b = fluid_blocks[i];
+    sph::RegionBox{b.min, b.max}.validate(indexed(path, "fluid_blocks", i));
+    if (!b.velocity.allFinite())
+      throw ConfigError(indexed(path, "fluid_blocks", i) + "/velocity: must be finite");
+  }
+  for (std::size_t i = 0; i < emitters.size(); ++i) {
+    std::visit([&](const auto& e) { e.validate(indexed(path, "emitters", i)); }, emitters[i]);
+  }
+  for (std::size_t i = 0; i < sinks.size(); ++i) sinks[i].validate(indexed(path, "sinks", i));
+  if (kill_box) kill_box->validate(path + "/kill_box");
+  if (wind_tunnel) {
+    wind_tunnel->validate(path + "/wind_tunnel");
+    if (!solver.gravity.isZero()) {
+      std::ostringstream os;
+      os << path << "/solver/gravity: must be [0, 0, 0] in a wind tunnel, got ["
+         << solver.gravity.x() << ", " << solver.gravity.y() << ", " << solver.gravity.z() << "]";
+      throw ConfigError(os.str());
+    }
+  }
+  if (!stirrer_keyframes.empty()) {
+    RigidDriverSettings keys;
+    keys.keyframes = stirrer_keyframes;
+    keys.particle_count = 1;
+    keys.validate(path + "/stirrer");
+  }
+  if (!std::isfinite(duration_seconds) || duration_seconds < 0)
+    throw ConfigError(path + "/duration_seconds: must be finite and >= 0");
+  if (!std::isfinite(frames_per_second) || frames_per_second < 0)
+    throw ConfigError(path + "/frames_per_second: must be finite and >= 0");
+}
+
+SphDriver::SphDriver(SphDriverSettings settings, std::vector<SphBoundaryMesh> boundaries,
+                     std::optional<TriangleMesh> stirrerMesh)
+    : settings_(std::move(settings)), rng_(settings_.seed) {
+  settings_.validate("/driver");
+  if (stirrerMesh.has_value() != !settings_.stirrer_keyframes.empty())
+    throw ConfigError("/driver/stirrer: a stirrer needs both a mesh and keyframes");
+  solver_ = std::make_unique<sph::Solver>(settings_.solver);
+  flow_ = std::make_unique<sph::FlowControl>();
+  sph::Solver& s = *solver_;
+
+  std::vector<std::uint8_t> solid;
+  for (const SphBoundaryMesh& b : boundaries) {
+    s.addBoundary(b.mesh, b.name);
+    solid.push_back(b.container ? 0 : 1);
+  }
+  if (stirrerMesh) {
+    RigidDriverSettings keys;
+    keys.keyframes = settings_.stirrer_keyframes;
+    keys.particle_count = 1;  // the rigid driver only serves as the keyframe interpolator
+    keys.seed = settings_.seed;
+    stirrer_ = std::make_unique<RigidDriver>(*stirrerMesh, keys);
+    stirrerIndex_ = s.addBoundary(*stirrerMesh, "stirrer");
+    solid.push_back(1);
+    updateStirrer();
+  }
+  std::unique_ptr<sph::WindTunnel> tunnel;
+  if (settings_.wind_tunnel) {
+    tunnel = std::make_unique<sph::WindTunnel>(*settings_.wind_tunnel, s);
+    solid.resize(s.boundaryCount(), 0);  // the tunnel's walls are hollow
+  }
+  const float clearance = 1.5f * float(settings_.solver.particle_radius);
+  for (const SphFluidBlock& b : settings_.fluid_blocks) {
+    sph::addFluidBlockAvoidingBoundaries(s, Aabb(b.min.cast<float>(), b.max.cast<float>()),
+                                         b.velocity.cast<float>(), clearance, solid);
+  }
+  if (tunnel) tunnel->fill(s);
+
+  for (const SphEmitterSettings& e : settings_.emitters) {
+    const double r = settings_.solver.particle_radius;
+    if (const auto* box = std::get_if<sph::BoxEmitterSettings>(&e)) {
+      flow_->addEmitter(std::make_unique<sph::BoxEmitter>(*box, r));
+    } else {
+      flow_->addEmitter(
+          std::make_unique<sph::NozzleEmitter>(std::get<sph::NozzleEmitterSettings>(e), r));
+    }
+  }
+  flow_->setSinks(sph::ParticleSinks(settings_.sinks, settings_.kill_box));
+  if (tunnel) flow_->setWindTunnel(std::move(tunnel));
+  flow_->attach(s);
+  flow_->apply(s);  // what is due at t = 0 (the first nozzle layers), and the sinks
+
+  // First choice: a seeded sample of the fluid present at t = 0 (partial Fisher-Yates over
+  // the particles in id order, so that the solver's memory order does not matter).
+  std::vector<ParticleId> pool(s.ids().begin(), s.ids().end());
+  std::sort(pool.begin(), pool.end());
+  const std::size_t want = settings_.tracked_particle_count;
+  if (want > 0) {
+    slots_.assign(want, kVacant);
+    for (std::size_t k = 0; k < want && k < pool.size(); ++k) {
+      std::swap(pool[k], pool[k + rng_.below(pool.size() - k)]);
+      slots_[k] = pool[k];
+    }
+  }
+  flow_->takeBorn();  // the t = 0 fluid is in the pool already
+  updateTracked();
+  writeDueFrames();
+}
+
+SphDriver::~SphDriver() = default;
+
+ParticleView SphDriver::particles() const {
+  if (settings_.tracked_particle_count == 0) return solver_->view();
+  return {ids_, positions_, velocities_};
+}
+
+bool SphDriver::finished() const {
+  return settings_.duration_seconds > 0 && timeSeconds() >= settings_.duration_seconds - 1e-9;
+}
+
+void SphDriver::onAdvance(double dt) {
+  solver_->advance(dt);
+  if (stirrer_) {
+    stirrer_->advance(dt);
+    updateStirrer();
+  }
+  updateTracked();
+  writeDueFrames();
+}
+
+void SphDriver::updateStirrer() {
+  solver_->setBoundaryTransform(stirrerIndex_, stirrer_->worldFromObject(),
+                                stirrer_->linearVelocity(), stirrer_->angularVelocity());
+}
+
+void SphDriver::updateTracked() {
+  std::vector<ParticleId> born = flow_->takeBorn();
+  if (settings_.tracked_particle_count == 0) return;
+  const auto ids = solver_->ids();
+  indexOfId_.assign(solver_->particles().nextId(), -1);
+  for (std::size_t i = 0; i < ids.size(); ++i) indexOfId_[ids[i]] = std::int64_t(i);
+
+  // Fresh fluid for the slots whose particle died: a seeded random pick among the particles
+  // emitted since the previous capture step that are still alive.
+  std::erase_if(born, [&](ParticleId id) { return indexOfId_[id] < 0; });
+  std::size_t next = 0;
+  for (ParticleId& slot : slots_) {
+    if (slot != kVacant && indexOfId_[slot] >= 0) continue;
+    slot = kVacant;
+    if (next >= born.size()) continue;
+    std::swap(born[next], born[next + rng_.below(born.size() - next)]);
+    slot = born[next++];
+  }
+
+  const auto x = solver_->positions();
+  const auto v = solver_->velocities();
+  ids_.clear();
+  positions_.clear();
+  velocities_.clear();
+  for (ParticleId id : slots_) {
+    if (id == kVacant) continue;
+    const auto i = std::size_t(indexOfId_[id]);
+    ids_.push_back(id);
+    positions_.push_back(x[i]);
+    velocities_.push_back(v[i]);
+  }
+}
+
+void SphDriver::writeDueFrames() {
+  if (settings_.frames_per_second <= 0 || settings_.frames_directory.empty()) return;
+  // Frame k belongs at k / fps; it is written at the first capture step at or after that
+  // time (the state there), once.
+  const double t = timeSeconds();
+  bool due = false;
+  while (double(nextFrame_) / settings_.frames_per_second <= t + 1e-9) {
+    ++nextFrame_;
+    due = true;
+  }
+  if (!due) return;
+  const std::size_t frame = nextFrame_ - 1;
+  ++framesWritten_;
+  std::filesystem::create_directories(settings_.frames_directory);
+  sph::writeParticlesVtk(framePath(settings_.frames_directory, "fluid", frame), *solver_);
+  if (frame == 0 || stirrer_) {
+    sph::writeBoundaryVtk(framePath(settings_.frames_directory, "boundary", frame), *solver_);
+  }
+}
+
+}  // namespace il::drivers

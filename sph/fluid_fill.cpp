@@ -1,0 +1,76 @@
+#include "sph/fluid_fill.h"
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "core/error.h"
+#include "sph/solver.h"
+
+namespace il::sph {
+
+double windingNumber(const TriangleMesh& mesh, const Vec3f& p) {
+  // Van Oosterom & Strackee's solid angle of each triangle seen from p, summed.
+  double sum = 0;
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d a = (mesh.vertices[t[0]] - p).cast<double>();
+    const Eigen::Vector3d b = (mesh.vertices[t[1]] - p).cast<double>();
+    const Eigen::Vector3d c = (mesh.vertices[t[2]] - p).cast<double>();
+    const double la = a.norm(), lb = b.norm(), lc = c.norm();
+    const double num = a.dot(b.cross(c));
+    const double den = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
+    sum += 2.0 * std::atan2(num, den);
+  }
+  return sum / (4.0 * std::numbers::pi);
+}
+
+std::size_t addFluidBlockAvoidingBoundaries(Solver& solver, const Aabb& box, const Vec3f& velocity,
+                                            float clearance, std::span<const std::uint8_t> solid) {
+  if (box.isEmpty() || !box.min().allFinite() || !box.max().allFinite())
+    throw ConfigError("addFluidBlockAvoidingBoundaries: the box is empty or not finite");
+  const float r = float(solver.settings().particle_radius), d = 2.f * r;
+  const Eigen::Vector3i n = ((box.sizes().array() + 1e-4f * d) / d).floor().cast<int>();
+  if ((n.array() <= 0).any()) return 0;
+  const std::size_t count = std::size_t(n.x()) * std::size_t(n.y()) * std::size_t(n.z());
+  std::vector<std::uint8_t> keep(count, 1);
+  std::vector<Vec3f> sites(count);
+  for (std::size_t c = 0; c < count; ++c) {
+    const int x = int(c % std::size_t(n.x()));
+    const int y = int((c / std::size_t(n.x())) % std::size_t(n.y()));
+    const int z = int(c / (std::size_t(n.x()) * std::size_t(n.y())));
+    sites[c] = box.min() + Vec3f(r + float(x) * d, r + float(y) * d, r + float(z) * d);
+  }
+  for (std::size_t b = 0; b < solver.boundaryCount(); ++b) {
+    const BoundaryObject& obj = solver.boundary(b);
+    const bool isSolid = b >= solid.size() || solid[b] != 0;
+    // The lattice's first layer lies r from a tank wall and must stay.
+    const float keepOut = isSolid ? clearance : std::min(clearance, 0.9f * r);
+    const Affine3f objectFromWorld = obj.worldFromObject().inverse(Eigen::Isometry);
+    Aabb near = obj.mesh().bounds();
+    near.min().array() -= keepOut;
+    near.max().array() += keepOut;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count),
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+                        for (std::size_t c = range.begin(); c != range.end(); ++c) {
+                          if (!keep[c]) continue;
+                          const Vec3f p = objectFromWorld * sites[c];
+                          if (!near.contains(p)) continue;
+                          if (obj.surface().closest(p).distance < keepOut ||
+                              (isSolid && std::abs(windingNumber(obj.mesh(), p)) > 0.5))
+                            keep[c] = 0;
+                        }
+                      });
+  }
+  std::size_t added = 0;
+  for (std::size_t c = 0; c < count; ++c) {
+    if (!keep[c]) continue;
+    solver.addParticle(sites[c], velocity);
+    ++added;
+  }
+  return added;
+}
+
+}  // namespace il::sph

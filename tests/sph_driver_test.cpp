@@ -1,0 +1,143 @@
+// The fluid driver: tracked subset, respawn, stirrer, and a tiny pour scene end to end.
+#include "drivers/sph_driver.h"
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <set>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "scenes/runner.h"
+#include "scenes/scene.h"
+
+namespace il::drivers {
+namespace {
+
+SphDriverSettings jetWithSink() {
+  SphDriverSettings s;
+  s.solver.particle_radius = 0.01;
+  sph::NozzleEmitterSettings n;
+  n.centre = Vec3d(0, 0, 0.3);
+  n.radius_metres = 0.03;
+  n.speed_metres_per_second = 1.0;
+  s.emitters.push_back(n);
+  s.kill_box = sph::RegionBox{Vec3d(-1, -1, 0.0), Vec3d(1, 1, 1)};
+  s.tracked_particle_count = 40;
+  return s;
+}
+
+TEST(SphDriver, RespawnedParticlesGetNewIdsAndTrajectoriesNeverJump) {
+  SphDriver driver(jetWithSink(), {});
+  std::map<ParticleId, std::pair<Vec3f, Vec3f>> last;  // id -> (position, velocity)
+  std::set<ParticleId> dead;
+  const double dt = 0.025;
+  std::size_t respawned = 0;
+  for (int k = 0; k < 40; ++k) {
+    driver.advance(dt);
+    const ParticleView v = driver.particles();
+    ASSERT_TRUE(v.consistent());
+    EXPECT_LE(v.size(), 40u);
+    std::map<ParticleId, std::pair<Vec3f, Vec3f>> now;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      EXPECT_FALSE(dead.contains(v.ids[i])) << "id " << v.ids[i] << " came back";
+      EXPECT_TRUE(now.emplace(v.ids[i], std::make_pair(v.positions[i], v.velocities[i])).second);
+      const auto it = last.find(v.ids[i]);
+      if (it == last.end()) continue;
+      const float speed = std::max(it->second.second.norm(), v.velocities[i].norm());
+      EXPECT_LE((v.positions[i] - it->second.first).norm(), 1.5f * speed * float(dt) + 0.005f);
+    }
+    for (const auto& [id, state] : last) {
+      if (!now.contains(id)) dead.insert(id);
+    }
+    for (const auto& [id, state] : now) respawned += last.contains(id) || k == 0 ? 0 : 1;
+    last = std::move(now);
+  }
+  EXPECT_GT(driver.flow().deleted().killBox, 0u);
+  EXPECT_GT(dead.size(), 10u);
+  EXPECT_GT(respawned, 10u);
+  EXPECT_EQ(driver.particles().size(), 40u);
+  EXPECT_EQ(driver.solver().particleCount(), driver.flow().expectedLiveCount());
+}
+
+TEST(SphDriver, TrackingAllParticlesIsZeroCopy) {
+  SphDriverSettings s = jetWithSink();
+  s.tracked_particle_count = 0;
+  s.duration_seconds = 0.05;
+  SphDriver driver(s, {});
+  driver.advance(0.025);
+  EXPECT_EQ(driver.particles().positions.data(), driver.solver().positions().data());
+  EXPECT_FALSE(driver.finished());
+  driver.advance(0.025);
+  EXPECT_TRUE(driver.finished());
+}
+
+TEST(SphDriver, StirrerBoundaryFollowsItsKeyframes) {
+  SphDriverSettings s;
+  s.solver.particle_radius = 0.01;
+  s.fluid_blocks.push_back({Vec3d(-0.1, -0.1, 0.0), Vec3d(0.1, 0.1, 0.06), Vec3d::Zero()});
+  RigidKeyframe a, b;
+  b.time_seconds = 1.0;
+  b.rotation = Quatf(Eigen::AngleAxisf(0.5f * 3.14159265f, Vec3f::UnitZ()));
+  s.stirrer_keyframes = {a, b};
+  s.tracked_particle_count = 100;
+  std::vector<SphBoundaryMesh> tank{
+      {"tank", sph::makeBoxMesh(Aabb(Vec3f(-0.12f, -0.12f, -0.01f), Vec3f(0.12f, 0.12f, 0.2f))),
+       true}};
+  const TriangleMesh paddle =
+      sph::makeBoxMesh(Aabb(Vec3f(0.04f, -0.01f, 0.02f), Vec3f(0.08f, 0.01f, 0.15f)));
+  SphDriver driver(s, tank, paddle);
+  // The paddle's volume holds no fluid, the tank's (a container) does.
+  for (const Vec3f& x : driver.solver().positions()) {
+    EXPECT_FALSE(x.x() > 0.035f && x.x() < 0.085f && std::abs(x.y()) < 0.015f && x.z() > 0.015f);
+  }
+  EXPECT_GT(driver.solver().particleCount(), 250u);
+  for (int k = 0; k < 20; ++k) driver.advance(0.025);
+  const auto& stirrer = driver.solver().boundary(driver.stirrerBoundaryIndex());
+  const Vec3f moved = stirrer.worldFromObject() * Vec3f(0.06f, 0, 0.1f);
+  const float angle = std::atan2(moved.y(), moved.x());
+  EXPECT_NEAR(angle, 0.25f * 3.14159265f, 0.01f);  // 45 degrees at t = 0.5 s
+  EXPECT_NEAR(stirrer.angularVelocity().z(), 0.5f * 3.14159265f, 1e-4f);
+}
+
+TEST(SphDriver, WindTunnelNeedsZeroGravity) {
+  SphDriverSettings s;
+  s.wind_tunnel = sph::WindTunnelSettings{};
+  s.wind_tunnel->max = Vec3d(1, 1, 1);
+  try {
+    s.validate("/drivers/0");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/drivers/0/solver/gravity"), std::string::npos);
+  }
+}
+
+const std::filesystem::path kDir = std::filesystem::path(IL_TEST_OUTPUT_DIR) / "sph_driver";
+
+TEST(SphScene, TinyPourThroughTheRunnerGivesASignatureAndFrames) {
+  const std::string text = R"({
+    "object": { "mesh": "builtin:box", "transform": { "scale": 0.4 } },
+    "interaction_space": { "margin": 0.1 },
+    "drivers": [ { "type": "sph",
+      "solver": { "particle_radius": 0.01, "cfl_factor": 0.5 },
+      "emitters": [ { "type": "nozzle", "centre": [0, 0, 0.35], "radius_metres": 0.03,
+                      "speed_metres_per_second": 1.0, "stop_seconds": 0.3 } ],
+      "kill_box": { "min": [-0.5, -0.5, -0.1], "max": [0.5, 0.5, 0.5] },
+      "tracked_particle_count": 200 } ],
+    "capture": { "dt_seconds": 0.025, "duration_seconds": 0.5 },
+    "landscape": { "sensors": { "sample_distance": 0.02 } },
+    "output": { "particles_vtk_fps": 10, "fields_vdb": false, "sensor_index_vdb": false }
+  })";
+  writeTextAtomically(kDir / "tiny_pour.json", text);
+  const scenes::Scene scene = scenes::loadScene(kDir / "tiny_pour.json");
+  scenes::RunOptions options;
+  options.output_dir = kDir / "tiny_pour";
+  const scenes::RunResult r = scenes::runScene(scene, options);
+  EXPECT_GT(r.samples, 100u);
+  EXPECT_GT(r.signature.full().active_sensors, 0u);
+  EXPECT_TRUE(std::filesystem::exists(options.output_dir / "particles_0" / "fluid_000004.vtk"));
+  EXPECT_TRUE(std::filesystem::exists(options.output_dir / "particles_0" / "boundary_000000.vtk"));
+}
+
+}  // namespace
+}  // namespace il::drivers
