@@ -55,11 +55,11 @@ int main(int argc, char** argv) {
     for (auto mode : {landscape::FieldMode::TimeVariant, landscape::FieldMode::Normalized}) {
       const auto slow = sweep(field, surface, object.bounds(), 1.0, mode);
       const auto fast = sweep(field, surface, object.bounds(), 2.0, mode);
-      std::cout << landscape::fieldModeName(mode) << ": distance(1x, 2x) = "
-                << landscape::distance(slow, fast) << "\n";
-      landscape::writeSignatureJson(std::string("sweep_1x_") +
-                                        std::string(landscape::fieldModeName(mode)) + ".sig.json",
-                                    slow);
+      std::cout << landscape::fieldModeName(mode)
+                << ": distance(1x, 2x) = " << landscape::distance(slow, fast) << "\n";
+      landscape::writeSignatureJson(
+          std::string("sweep_1x_") + std::string(landscape::fieldModeName(mode)) + ".sig.json",
+          slow);
     }
   } catch (const il::Error& e) {
     std::cerr << "error: " << e.what() << "\n";

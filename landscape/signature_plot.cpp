@@ -22,13 +22,13 @@ void writeSignatureSvg(const std::filesystem::path& path, const Signature& sig) 
   const int width = cols * (panelW + margin) + margin;
   const int height = 2 * (panelH + margin + 16) + margin + 24;
   std::ostringstream svg;
-  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width << "\" height=\""
-      << height << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
+  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width << "\" height=\"" << height
+      << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
       << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-      << "<text x=\"" << margin << "\" y=\"22\" font-size=\"15\">" << sig.scene_name
-      << " — " << fieldModeName(sig.settings.field_mode) << ", "
-      << sig.settings.field_resolution << "³ cells, " << sig.full().active_sensors << " of "
-      << sig.stats.sensors << " sensors active, " << sig.full().samples << " samples</text>\n";
+      << "<text x=\"" << margin << "\" y=\"22\" font-size=\"15\">" << sig.scene_name << " — "
+      << fieldModeName(sig.settings.field_mode) << ", " << sig.settings.field_resolution
+      << "³ cells, " << sig.full().active_sensors << " of " << sig.stats.sensors
+      << " sensors active, " << sig.full().samples << " samples</text>\n";
   const int bins = sig.settings.bins;
   const std::size_t spans = sig.spans.size();
   for (int a = 0; a < kAttributeCount; ++a) {
@@ -42,12 +42,12 @@ void writeSignatureSvg(const std::filesystem::path& path, const Signature& sig) 
     auto yOf = [&](double v) { return y0 + 16 + panelH * (1.0 - v / top); };
     svg << "<text x=\"" << x0 << "\" y=\"" << y0 + 10 << "\">" << attributeName(Attribute(a))
         << "</text>\n"
-        << "<rect x=\"" << x0 << "\" y=\"" << y0 + 16 << "\" width=\"" << panelW
-        << "\" height=\"" << panelH << "\" fill=\"none\" stroke=\"#999\"/>\n";
+        << "<rect x=\"" << x0 << "\" y=\"" << y0 + 16 << "\" width=\"" << panelW << "\" height=\""
+        << panelH << "\" fill=\"none\" stroke=\"#999\"/>\n";
     for (int b = 0; b < bins; ++b) {
       const double v = sig.full().histograms[a][b];
-      svg << "<rect x=\"" << fixed(x0 + b * barW + 1) << "\" y=\"" << fixed(yOf(v))
-          << "\" width=\"" << fixed(barW - 2) << "\" height=\"" << fixed(y0 + 16 + panelH - yOf(v))
+      svg << "<rect x=\"" << fixed(x0 + b * barW + 1) << "\" y=\"" << fixed(yOf(v)) << "\" width=\""
+          << fixed(barW - 2) << "\" height=\"" << fixed(y0 + 16 + panelH - yOf(v))
           << "\" fill=\"#7aa6c2\"/>\n";
     }
     for (std::size_t k = 0; k + 1 < spans; ++k) {

@@ -6,8 +6,8 @@
 #include <numbers>
 
 #include "core/error.h"
-#include "scenes/procedural.h"
 #include "core/surface_sampling.h"
+#include "scenes/procedural.h"
 
 namespace il::landscape {
 namespace {

@@ -121,9 +121,9 @@ TEST(Runner, ReplayOfAWrittenTrajectoryReproducesTheSignature) {
   std::string text = readFile(rigid.source);
   const auto begin = text.find("\"drivers\"");
   const auto end = text.find("\"capture\"");
-  text.replace(begin, end - begin,
-               "\"drivers\": [{\"type\": \"replay\", \"file\": \"" + trajectory.string() +
-                   "\"}],\n  ");
+  text.replace(
+      begin, end - begin,
+      "\"drivers\": [{\"type\": \"replay\", \"file\": \"" + trajectory.string() + "\"}],\n  ");
   writeTextAtomically(kDir / "replay.json", text);
   Scene replay = loadScene(kDir / "replay.json");
   replay.capture.duration_seconds = rigid.capture.duration_seconds;

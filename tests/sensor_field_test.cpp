@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "core/error.h"
-#include "scenes/procedural.h"
 #include "core/random.h"
+#include "scenes/procedural.h"
 
 #ifndef IL_TEST_OUTPUT_DIR
 #define IL_TEST_OUTPUT_DIR "."
