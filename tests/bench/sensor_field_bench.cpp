@@ -65,18 +65,24 @@ void addFieldCounters(benchmark::State& state, const SensorField& field) {
   state.counters["samples"] = double(field.surfaceSamples().size());
 }
 
-/// Batched VDB lookup, TBB over all cores: the tracking path.
-void BM_FindAll_Vdb(benchmark::State& state) {
-  const Fixture& f = fixture();
-  const auto points = randomPointsIn(f.space.box, std::size_t(state.range(0)), 2);
+/// Times batched lookups of `points` and records the throughput.
+void timeFindAll(benchmark::State& state, const SensorField& field,
+                 const std::vector<Vec3f>& points) {
   std::vector<std::int32_t> out(points.size());
   for (auto _ : state) {
-    f.field.findAll(points, out);
+    field.findAll(points, out);
     benchmark::DoNotOptimize(out.data());
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(state.iterations() * std::int64_t(points.size()));
-  addFieldCounters(state, f.field);
+  addFieldCounters(state, field);
+}
+
+/// Batched VDB lookup, TBB over all cores: the tracking path.
+void BM_FindAll_Vdb(benchmark::State& state) {
+  const Fixture& f = fixture();
+  const auto points = randomPointsIn(f.space.box, std::size_t(state.range(0)), 2);
+  timeFindAll(state, f.field, points);
 }
 BENCHMARK(BM_FindAll_Vdb)->Arg(1 << 20)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -92,14 +98,7 @@ void BM_FindAll_Vdb_Coherent(benchmark::State& state) {
   };
   std::sort(points.begin(), points.end(),
             [&](const Vec3f& a, const Vec3f& b) { return brick(a) < brick(b); });
-  std::vector<std::int32_t> out(points.size());
-  for (auto _ : state) {
-    f.field.findAll(points, out);
-    benchmark::DoNotOptimize(out.data());
-    benchmark::ClobberMemory();
-  }
-  state.SetItemsProcessed(state.iterations() * std::int64_t(points.size()));
-  addFieldCounters(state, f.field);
+  timeFindAll(state, f.field, points);
 }
 BENCHMARK(BM_FindAll_Vdb_Coherent)->Arg(1 << 20)->Unit(benchmark::kMillisecond)->UseRealTime();
 
