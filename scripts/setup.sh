@@ -5,7 +5,7 @@ export DEBIAN_FRONTEND=noninteractive
 SUDO=""
 [ "$(id -u)" -eq 0 ] || SUDO="sudo"
 $SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends \
+$SUDO apt-get install -y -qq \
   build-essential cmake ninja-build pkg-config git \
   libeigen3-dev libtbb-dev libopenvdb-dev libboost-iostreams-dev libblosc-dev zlib1g-dev \
   libnanoflann-dev libopenmesh-dev libtinyobjloader-dev libassimp-dev \
