@@ -96,6 +96,9 @@ void readSolver(ObjectReader r, sph::SolverSettings& s) {
   r.optional("sort_interval", s.sort_interval);
   r.optional("boundary_correction", s.boundary_correction);
   r.optional("boundary_min_distance_factor", s.boundary_min_distance_factor);
+  r.optional("boundary_rest_distance_factor", s.boundary_rest_distance_factor);
+  r.optional("max_pressure_displacement_factor", s.max_pressure_displacement_factor);
+  r.optional("max_time_step_growth", s.max_time_step_growth);
   r.finish();
 }
 

@@ -131,6 +131,12 @@ BoundaryObject::BoundaryObject(std::string name, const TriangleMesh& meshInObjec
   surface_ = std::make_unique<SurfaceQuery>(mesh_);
   local_ = sampleBoundaryParticles(mesh_, spacingMetres);
   volume_ = computeBoundaryVolumes(local_, kernel);
+  triangle_.resize(local_.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, local_.size()),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t i = r.begin(); i != r.end(); ++i)
+                        triangle_[i] = surface_->closest(local_[i]).triangle;
+                    });
 }
 
 void BoundaryObject::setMotion(const Affine3f& worldFromObject,

@@ -3,6 +3,7 @@
 /// @brief Boundary particles sampled from triangle meshes (Akinci et al. 2012), rigid and
 /// possibly moving.
 
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <string>
@@ -54,6 +55,9 @@ class BoundaryObject {
   std::span<const Vec3f> localPositions() const { return local_; }
   /// Volumes V_b in m^3 (invariant under rigid motion).
   std::span<const float> volumes() const { return volume_; }
+  /// Index of the mesh triangle closest to each boundary particle: the triangles a fluid
+  /// particle's boundary neighbours stand for (the leak guard tests crossings against them).
+  std::span<const std::uint32_t> sampleTriangles() const { return triangle_; }
   const TriangleMesh& mesh() const { return mesh_; }
   /// Closest-point queries on the mesh, in the object frame.
   const SurfaceQuery& surface() const { return *surface_; }
@@ -76,6 +80,7 @@ class BoundaryObject {
   std::unique_ptr<SurfaceQuery> surface_;
   std::vector<Vec3f> local_;
   std::vector<float> volume_;
+  std::vector<std::uint32_t> triangle_;
   Affine3f worldFromObject_ = Affine3f::Identity();
   Vec3f linear_ = Vec3f::Zero(), angular_ = Vec3f::Zero();
   bool moving_ = false;

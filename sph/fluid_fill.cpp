@@ -1,5 +1,6 @@
 #include "sph/fluid_fill.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -46,8 +47,9 @@ std::size_t addFluidBlockAvoidingBoundaries(Solver& solver, const Aabb& box, con
   for (std::size_t b = 0; b < solver.boundaryCount(); ++b) {
     const BoundaryObject& obj = solver.boundary(b);
     const bool isSolid = b >= solid.size() || solid[b] != 0;
-    // The lattice's first layer lies r from a tank wall and must stay.
-    const float keepOut = isSolid ? clearance : std::min(clearance, 0.9f * r);
+    // No site closer than the boundary rest distance (see SolverSettings), hollow or solid.
+    const float keepOut =
+        std::max(clearance, float(solver.settings().boundary_rest_distance_factor) * r);
     const Affine3f objectFromWorld = obj.worldFromObject().inverse(Eigen::Isometry);
     Aabb near = obj.mesh().bounds();
     near.min().array() -= keepOut;

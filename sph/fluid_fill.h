@@ -19,13 +19,17 @@ class Solver;
 /// parts work. The sign follows the winding (-1 inside an inward-wound surface).
 double windingNumber(const TriangleMesh& mesh, const Vec3f& p);
 
-/// @brief Fills `box` on the lattice of Solver::addFluidBlock, leaving out the sites closer
-/// than `clearanceMetres` to any boundary object of `solver` (at its current pose) and the
-/// sites inside a solid one (|winding number| > 0.5). Without this, a fluid block that
-/// overlaps a wall, a stirrer or the observed object traps particles inside the solid.
-/// Hollow boundaries keep out at most 0.9 r, so the first lattice layer (r from the wall)
-/// stays; solids keep out `clearanceMetres` (1.5 r keeps a lattice site from sitting in the
-/// wedge of a solid's edge, where the solver is fragile).
+/// @brief Fills `box` on the lattice of Solver::addFluidBlock (spacing 2r, first site r
+/// inside the min corner), leaving out the sites closer than
+/// max(`clearanceMetres`, boundary_rest_distance_factor r) to any boundary object of
+/// `solver` (at its current pose) and the sites inside a solid one (|winding number| >
+/// 0.5). Without this, a fluid block that overlaps a wall, a stirrer or the observed object
+/// traps particles inside the solid.
+///
+/// The wall clearance (2.25 r by default) is the rest distance of a single Akinci layer:
+/// a lattice site r from a wall starts 55 % over-dense, and the first pressure solve turns
+/// that into metres per second. On a lattice aligned with a wall this drops the first
+/// layer (r from the wall) and keeps the second (3 r), which then settles towards ~2.2 r.
 /// @param solid solid[b] != 0 when boundary b is a solid whose inside is no fluid's place;
 ///        0 for hollow ones (a closed tank the fluid sits in, open tunnel walls). Boundaries
 ///        past the end of the span count as solid.

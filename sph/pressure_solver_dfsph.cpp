@@ -154,6 +154,7 @@ void PressureSolverDFSPH::beginStep(StepContext& c, double previousDt) {
   computeFactors(c);
   c.stats->divergenceIterations = 0;
   c.stats->divergenceErrorPercent = 0;
+  divergenceDt_ = previousDt;
   if (!divergenceSolve_ || n == 0) return;
   if (warmStart_) {
     // Only where the fluid still compresses (as SPlisHSPlasH): last step's stiffness
@@ -225,13 +226,16 @@ void PressureSolverDFSPH::solve(StepContext& c, double dt) {
   // Both solves push with the same operator: over this step the divergence solve's
   // impulse (stiffness k_v, m^2/s) is the pressure kappa_v = k_v / dt. At rest it carries
   // part of the weight of the fluid (its warm start is applied first), so leaving it out
-  // under-reports the hydrostatic pressure by about 10 %.
-  const bool withDivergence = divergenceSolve_ && kDivergence_.size() == n;
+  // under-reports the hydrostatic pressure by about 10 %. The impulse was computed for the
+  // step the divergence solve assumed (the previous one), not for this dt: after a
+  // shortened step the two differ and k_v / dt would misreport the pressure.
+  const bool withDivergence = divergenceSolve_ && kDivergence_.size() == n && divergenceDt_ > 0;
+  const float invDivergenceDt = withDivergence ? float(1.0 / divergenceDt_) : 0.f;
   tbb::parallel_for(Range(0, n), [&](const Range& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       const float ratio = c.densityRatios[i];
       kDensity_[i] *= invDt2;
-      const float kappa = kDensity_[i] + (withDivergence ? kDivergence_[i] * invDt : 0.f);
+      const float kappa = kDensity_[i] + (withDivergence ? kDivergence_[i] * invDivergenceDt : 0.f);
       c.pressures[i] = kappa * rho0 * ratio * ratio;
     }
   });

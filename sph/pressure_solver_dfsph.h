@@ -49,6 +49,7 @@ class PressureSolverDFSPH final : public PressureSolver {
   double densityTolerance_, divergenceTolerance_;
   int minIterations_, maxIterations_;
   bool divergenceSolve_, warmStart_;
+  double divergenceDt_ = 0;         // the step the last divergence solve ran with (s)
   std::vector<float> alpha_;        // m^2
   std::vector<float> source_;       // density error (ratio) or divergence (ratio per s)
   std::vector<float> k_;            // this iteration's stiffness, m^2 (density) or m^2/s

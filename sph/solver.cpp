@@ -10,6 +10,7 @@
 #include <tbb/parallel_reduce.h>
 
 #include "core/error.h"
+#include "sph/fluid_fill.h"
 
 namespace il::sph {
 
@@ -63,17 +64,10 @@ Solver::~Solver() = default;
 std::size_t Solver::addFluidBlock(const Aabb& box, const Vec3f& velocity) {
   if (box.isEmpty() || !box.min().allFinite() || !box.max().allFinite())
     throw ConfigError("addFluidBlock: the box is empty or not finite");
-  const float d = 2.f * radius_;
-  // A particle occupies a cube of side 2r; a small slack keeps exact fits (1 m / 2r).
-  const Eigen::Vector3i n = ((box.sizes().array() + 1e-4f * d) / d).floor().cast<int>();
-  if ((n.array() <= 0).any()) return 0;
-  const std::size_t count = std::size_t(n.x()) * n.y() * n.z();
-  fluid_.reserve(fluid_.size() + count);
-  for (int z = 0; z < n.z(); ++z)
-    for (int y = 0; y < n.y(); ++y)
-      for (int x = 0; x < n.x(); ++x)
-        addParticle(box.min() + Vec3f(radius_ + x * d, radius_ + y * d, radius_ + z * d), velocity);
-  return count;
+  // Every boundary counts as hollow here (no inside test); the wall clearance is the one
+  // of fluid_fill, so that both ways of placing fluid agree.
+  return addFluidBlockAvoidingBoundaries(*this, box, velocity, 0.f,
+                                         std::vector<std::uint8_t>(boundaries_.size(), 0));
 }
 
 ParticleId Solver::addParticle(const Vec3f& position, const Vec3f& velocity) {
@@ -121,18 +115,21 @@ void Solver::updateBoundaryParticles() {
   bv_.resize(total);
   bvol_.resize(total);
   bObject_.resize(total);
+  bTriangle_.resize(total);
   std::size_t base = 0;
   for (std::size_t o = 0; o < boundaries_.size(); ++o) {
     const BoundaryObject& b = *boundaries_[o];
     const Affine3f t = b.worldFromObject();
     const auto local = b.localPositions();
     const auto vol = b.volumes();
+    const auto tri = b.sampleTriangles();
     tbb::parallel_for(Range(0, b.size()), [&](const Range& r) {
       for (std::size_t i = r.begin(); i != r.end(); ++i) {
         bx_[base + i] = t * local[i];
         bv_[base + i] = b.velocityAt(bx_[base + i]);
         bvol_[base + i] = vol[i];
         bObject_[base + i] = std::uint32_t(o);
+        bTriangle_[base + i] = tri[i];
       }
     });
     base += b.size();
@@ -256,6 +253,11 @@ double Solver::chooseTimeStep(double limit) {
   stats_.maxSpeedMetresPerSecond = vmax;
   double dt = settings_.max_time_step_seconds;
   if (vmax > 0) dt = std::min(dt, settings_.cfl_factor * 0.4 * 2.0 * radius_ / vmax);
+  // lastDt_ of the first step is the free-fall estimate (see initialTimeStep).
+  if (steps_ > 0)
+    dt = std::min(dt, settings_.max_time_step_growth * lastDt_);
+  else
+    dt = std::min(dt, lastDt_);
   dt = std::min(dt, pressure_->maxTimeStepSeconds(context()));
   if (dt < settings_.min_time_step_seconds) {
     std::ostringstream os;
@@ -266,6 +268,30 @@ double Solver::chooseTimeStep(double limit) {
   return std::min(dt, limit);
 }
 
+namespace {
+
+// Where segment p -> q crosses triangle (a, b, c): the segment parameter in [0, 1], or a
+// negative value when it does not (Moeller & Trumbore 1997). Edges count as inside
+// (tolerance eps on the barycentrics), so a crossing through a shared edge is found.
+float segmentCrossesTriangle(const Vec3f& p, const Vec3f& q, const Vec3f& a, const Vec3f& b,
+                             const Vec3f& c) {
+  const Vec3f dir = q - p, e1 = b - a, e2 = c - a;
+  const Vec3f h = dir.cross(e2);
+  const float det = e1.dot(h);
+  if (std::abs(det) < 1e-12f) return -1.f;  // parallel (or no motion)
+  const float inv = 1.f / det, eps = 1e-4f;
+  const Vec3f s = p - a;
+  const float u = inv * s.dot(h);
+  if (u < -eps || u > 1.f + eps) return -1.f;
+  const Vec3f k = s.cross(e1);
+  const float w = inv * dir.dot(k);
+  if (w < -eps || u + w > 1.f + eps) return -1.f;
+  const float t = inv * e2.dot(k);
+  return (t >= 0.f && t <= 1.f) ? t : -1.f;
+}
+
+}  // namespace
+
 void Solver::correctBoundaryPenetration() {
   if (!settings_.boundary_correction || boundaries_.empty()) {
     stats_.correctedParticles = 0;
@@ -274,44 +300,94 @@ void Solver::correctBoundaryPenetration() {
   const auto x = fluid_.positions();
   const auto v = fluid_.velocities();
   const float dmin = float(settings_.boundary_min_distance_factor) * radius_;
+  const float drest = float(settings_.boundary_rest_distance_factor) * radius_;
+  // Never further from the wall than the particle was at the step's start: the guard
+  // undoes a penetration, it does not teleport particles into the fluid.
+  const auto placement = [&](float oldDistance) {
+    return std::clamp(oldDistance, dmin, std::max(dmin, drest));
+  };
   const std::size_t corrected = tbb::parallel_reduce(
       Range(0, fluid_.size()), std::size_t(0),
       [&](const Range& r, std::size_t count) {
+        constexpr int kMaxObjects = 8, kMaxTriangles = 64;
         for (std::size_t i = r.begin(); i != r.end(); ++i) {
           if (fb_.count(i) == 0) continue;  // far from every wall at the step's start
-          // The few objects this particle's boundary neighbours belong to.
-          std::uint32_t objs[8];
-          int nObj = 0;
+          // The objects and triangles this particle's boundary neighbours stand for.
+          std::uint32_t objs[kMaxObjects];
+          Affine3f objectFromWorld[kMaxObjects];
+          std::uint32_t triObj[kMaxTriangles], tris[kMaxTriangles];
+          int nObj = 0, nTri = 0;
           for (std::uint32_t b : fb_.of(i)) {
             const std::uint32_t o = bObject_[b];
-            if (std::find(objs, objs + nObj, o) == objs + nObj && nObj < 8) objs[nObj++] = o;
+            int oi = int(std::find(objs, objs + nObj, o) - objs);
+            if (oi == nObj) {
+              if (nObj == kMaxObjects) continue;
+              objs[nObj] = o;
+              objectFromWorld[nObj] = boundaries_[o]->worldFromObject().inverse(Eigen::Isometry);
+              ++nObj;
+            }
+            const std::uint32_t t = bTriangle_[b];
+            bool seen = false;
+            for (int k = 0; k < nTri && !seen; ++k)
+              seen = tris[k] == t && triObj[k] == std::uint32_t(oi);
+            if (!seen && nTri < kMaxTriangles) {
+              triObj[nTri] = std::uint32_t(oi);
+              tris[nTri++] = t;
+            }
           }
           bool moved = false;
-          for (int oi = 0; oi < nObj; ++oi) {
-            const BoundaryObject& obj = *boundaries_[objs[oi]];
-            const Affine3f& worldFromObject = obj.worldFromObject();
-            const Affine3f objectFromWorld = worldFromObject.inverse(Eigen::Isometry);
-            const Vec3f xn = objectFromWorld * x[i], xo = objectFromWorld * xOld_[i];
-            const SurfacePoint q = obj.surface().closest(xn);
-            if (q.distance > support_) continue;
-            const Vec3f nt = obj.mesh().faceNormal(q.triangle);
-            const float sNew = (xn - q.point).dot(nt), sOld = (xo - q.point).dot(nt);
-            // The closest point is the plane projection only inside the triangle; at its
-            // edges the plane test says nothing about crossing.
-            const bool inside = std::abs(std::abs(sNew) - q.distance) <= 1e-4f * support_;
-            Vec3f push;
-            if (inside && sOld * sNew < 0.f) {
-              push = sOld > 0.f ? nt : Vec3f(-nt);
-            } else if (q.distance < dmin) {
-              push = q.distance > 1e-7f ? Vec3f((xn - q.point) / q.distance)
-                                        : (sOld >= 0.f ? nt : Vec3f(-nt));
-            } else {
-              continue;
+          // A correction can put a particle near another wall (corners): a few passes.
+          for (int pass = 0; pass < 3; ++pass) {
+            // 1. Crossings: the first triangle the path x_old -> x_new passes through.
+            float first = 2.f;
+            int hit = -1;
+            for (int k = 0; k < nTri; ++k) {
+              const BoundaryObject& obj = *boundaries_[objs[triObj[k]]];
+              const Affine3f& ofw = objectFromWorld[triObj[k]];
+              const auto& tri = obj.mesh().triangles[tris[k]];
+              const auto& vtx = obj.mesh().vertices;
+              const float t = segmentCrossesTriangle(ofw * xOld_[i], ofw * x[i], vtx[tri[0]],
+                                                     vtx[tri[1]], vtx[tri[2]]);
+              if (t >= 0.f && t < first) first = t, hit = k;
             }
-            x[i] = worldFromObject * (q.point + dmin * push);
-            const Vec3f nWorld = (worldFromObject.linear() * push).normalized();
-            const float vn = (v[i] - obj.velocityAt(x[i])).dot(nWorld);
-            if (vn < 0.f) v[i] -= vn * nWorld;
+            Vec3f pushWorld;
+            const BoundaryObject* wall = nullptr;
+            if (hit >= 0) {
+              wall = boundaries_[objs[triObj[hit]]].get();
+              const Affine3f& ofw = objectFromWorld[triObj[hit]];
+              const auto& tri = wall->mesh().triangles[tris[hit]];
+              const Vec3f a = wall->mesh().vertices[tri[0]];
+              Vec3f n = wall->mesh().faceNormal(tris[hit]);
+              const Vec3f xo = ofw * xOld_[i], xn = ofw * x[i];
+              if ((xo - a).dot(n) < 0.f) n = -n;  // towards the side the particle came from
+              const float sOld = (xo - a).dot(n), sNew = (xn - a).dot(n);
+              const Vec3f fixed = xn + (placement(sOld) - sNew) * n;
+              x[i] = wall->worldFromObject() * fixed;
+              pushWorld = (wall->worldFromObject().linear() * n).normalized();
+            } else {
+              // 2. Too close without crossing: back out along the surface's normal.
+              float best = dmin;
+              int bestObj = -1;
+              SurfacePoint bestQ;
+              for (int oi = 0; oi < nObj; ++oi) {
+                const SurfacePoint q =
+                    boundaries_[objs[oi]]->surface().closest(objectFromWorld[oi] * x[i]);
+                if (q.distance < best) best = q.distance, bestObj = oi, bestQ = q;
+              }
+              if (bestObj < 0) break;
+              wall = boundaries_[objs[bestObj]].get();
+              const Affine3f& ofw = objectFromWorld[bestObj];
+              const Vec3f xn = ofw * x[i], xo = ofw * xOld_[i];
+              Vec3f push = bestQ.distance > 1e-7f ? Vec3f((xn - bestQ.point) / bestQ.distance)
+                                                  : bestQ.normal;
+              if (bestQ.distance <= 1e-7f && (xo - bestQ.point).dot(push) < 0.f) push = -push;
+              x[i] = wall->worldFromObject() *
+                     (bestQ.point + placement((xo - bestQ.point).norm()) * push);
+              pushWorld = (wall->worldFromObject().linear() * push).normalized();
+            }
+            // Only the velocity into the wall goes; the tangential part is the flow's.
+            const float vn = (v[i] - wall->velocityAt(x[i])).dot(pushWorld);
+            if (vn < 0.f) v[i] -= vn * pushWorld;
             moved = true;
           }
           count += moved ? 1 : 0;
@@ -335,6 +411,47 @@ void Solver::advanceKinematicBoundaries(double dt) {
   }
 }
 
+double Solver::initialTimeStep() const {
+  // The fastest a resting fluid gets is free fall over its own height: a CFL step for
+  // that speed, instead of max_time_step_seconds, for a first step whose pressure solve
+  // still has to settle the initial lattice.
+  const Vec3f g = settings_.gravity.cast<float>();
+  const float gNorm = g.norm();
+  const auto x = fluid_.positions();
+  double dt = settings_.max_time_step_seconds;
+  if (gNorm > 0.f && !x.empty()) {
+    const Vec3f up = -g / gNorm;
+    float lo = std::numeric_limits<float>::max(), hi = std::numeric_limits<float>::lowest();
+    for (const Vec3f& p : x) {
+      const float h = p.dot(up);
+      lo = std::min(lo, h);
+      hi = std::max(hi, h);
+    }
+    const double height = double(hi - lo) + 2.0 * radius_;
+    const double speed = std::sqrt(2.0 * gNorm * height);
+    dt = std::min(dt, settings_.cfl_factor * 0.4 * 2.0 * radius_ / speed);
+  }
+  return std::max(dt, settings_.min_time_step_seconds);
+}
+
+void Solver::capPressureVelocityChange(std::span<const Vec3f> before, double dt) {
+  const auto v = fluid_.velocities();
+  const float cap = float(settings_.max_pressure_displacement_factor * 2.0 * radius_ / dt);
+  stats_.cappedParticles = tbb::parallel_reduce(
+      Range(0, fluid_.size()), std::size_t(0),
+      [&](const Range& r, std::size_t count) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+          const Vec3f dv = v[i] - before[i];
+          const float n = dv.norm();
+          if (n <= cap) continue;
+          v[i] = before[i] + (cap / n) * dv;
+          ++count;
+        }
+        return count;
+      },
+      [](std::size_t a, std::size_t b) { return a + b; });
+}
+
 double Solver::step() {
   return stepLimited(std::numeric_limits<double>::infinity());
 }
@@ -350,8 +467,15 @@ double Solver::stepLimited(double limit) {
   updateBoundaryParticles();
   findNeighbors();
   computeDensities();
+  if (steps_ == 0) lastDt_ = initialTimeStep();
   StepContext ctx = context();
+  {
+    const auto v0 = fluid_.velocities();
+    xOld_.assign(v0.begin(), v0.end());  // velocities before the divergence solve
+  }
   pressure_->beginStep(ctx, lastDt_);
+  capPressureVelocityChange(xOld_, lastDt_);
+  const std::size_t cappedInDivergence = stats_.cappedParticles;
 
   const auto a = fluid_.accelerations();
   const Vec3f g = settings_.gravity.cast<float>();
@@ -364,7 +488,11 @@ double Solver::stepLimited(double limit) {
   tbb::parallel_for(Range(0, fluid_.size()), [&](const Range& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) v[i] += fdt * a[i];
   });
+  // xOld_ holds the velocities before the pressure solve first, then the positions.
+  xOld_.assign(v.begin(), v.end());
   pressure_->solve(ctx, dt);
+  capPressureVelocityChange(xOld_, dt);
+  stats_.cappedParticles += cappedInDivergence;
 
   const auto x = fluid_.positions();
   xOld_.assign(x.begin(), x.end());
@@ -410,7 +538,8 @@ Solver::MemoryUsage Solver::memoryUsage() const {
                  (ratio_.capacity() + vol_.capacity()) * sizeof(float) +
                  xOld_.capacity() * sizeof(Vec3f) + fluidGrid_.memoryBytes();
   m.boundaryBytes = (bx_.capacity() + bv_.capacity()) * sizeof(Vec3f) +
-                    (bvol_.capacity() + bObject_.capacity()) * 4 + boundaryGrid_.memoryBytes();
+                    (bvol_.capacity() + bObject_.capacity() + bTriangle_.capacity()) * 4 +
+                    boundaryGrid_.memoryBytes();
   for (const auto& b : boundaries_) m.boundaryBytes += b->size() * (sizeof(Vec3f) + sizeof(float));
   m.neighborBytes = ff_.memoryBytes() + fb_.memoryBytes() +
                     (ffW_.capacity() + fbW_.capacity()) * sizeof(float) +

@@ -27,20 +27,29 @@ namespace il::sph {
 /// and fluid-boundary CSR lists, kernel values cached per pair); summation density with
 /// Akinci boundary contributions; pressure solver `beginStep` (DFSPH: factors and
 /// divergence-free solve); gravity and non-pressure forces (XSPH viscosity, user hooks);
-/// CFL time step dt = cfl * 0.4 * 2r / max|v + a dt_prev|, bounded by max_time_step and
-/// the pressure solver; v += dt a; pressure `solve`; x += dt v; boundary correction;
-/// kinematic boundaries advance by their velocities; callbacks.
+/// CFL time step dt = cfl * 0.4 * 2r / max|v + a dt_prev|, bounded by max_time_step, by
+/// max_time_step_growth * dt_prev and by the pressure solver; v += dt a; pressure `solve`;
+/// x += dt v; boundary correction; kinematic boundaries advance by their velocities;
+/// callbacks.
 ///
-/// Robustness: a non-finite position, velocity or pressure, or a CFL step below
-/// `min_time_step_seconds`, stops the run with RuntimeFailure naming the time, the step
-/// and a particle id; the state is then left as it was found by the check.
+/// Robustness:
+/// - The first step is the CFL step of the free-fall speed sqrt(2 |g| H) over the fluid's
+///   height H, not max_time_step_seconds; later steps grow by at most max_time_step_growth.
+/// - Each pressure solve (divergence and density) may change a particle's velocity by at
+///   most max_pressure_displacement_factor * 2r / dt (a displacement of one lattice spacing
+///   over the step); StepStats::cappedParticles counts the particles it held back.
+/// - A non-finite position, velocity or pressure, or a CFL step below
+///   `min_time_step_seconds`, stops the run with RuntimeFailure naming the time, the step
+///   and a particle id; the state is then left as it was found by the check.
 ///
 /// Leak guard (last resort, `boundary_correction`): after x += dt v, a particle with
-/// boundary neighbours that crossed the plane of its nearest boundary triangle (inside
-/// that triangle) or came closer than `boundary_min_distance_factor * r` to the mesh is put
-/// back on its original side at that distance, and its velocity into the wall is removed.
-/// Pressure coupling alone cannot stop isolated particles: their density stays below rho0,
-/// so the pressure solvers produce no push.
+/// boundary neighbours whose path x_old -> x_new passed through one of the triangles those
+/// neighbours were sampled from, or that came closer than `boundary_min_distance_factor r`
+/// to the mesh, is put back on the side it came from at boundary_rest_distance_factor r
+/// (or where it started the step, if that was closer; never closer than the minimum
+/// distance), and only its velocity component into the wall is removed. Up to three passes
+/// handle corners. Pressure coupling alone cannot stop isolated particles: their density
+/// stays below rho0, so the pressure solvers produce no push.
 class Solver {
  public:
   using StepCallback = std::function<void(const Solver&)>;
@@ -59,7 +68,14 @@ class Solver {
   float particleMassKg() const { return mass_; }
 
   /// @brief Fills `box` with particles on a cubic lattice of spacing 2r, the first one r
-  /// inside the box's min corner. @return number of particles added.
+  /// inside the box's min corner, leaving out the sites closer than
+  /// boundary_rest_distance_factor r (2.25 r by default) to a boundary already added.
+  ///
+  /// A single Akinci boundary layer gives the first fluid layer the rest density at about
+  /// 2.0-2.25 r; a lattice site r from a wall would start 55 % over-dense and the first
+  /// pressure solve would blow it apart. Boundaries are treated as hollow (sites inside a
+  /// solid are kept): use addFluidBlockAvoidingBoundaries (sph/fluid_fill.h) around solids.
+  /// @return number of particles added.
   std::size_t addFluidBlock(const Aabb& box, const Vec3f& velocityMetresPerSecond);
   /// Adds one particle (for emitters); @return its new id.
   ParticleId addParticle(const Vec3f& positionMetres, const Vec3f& velocityMetresPerSecond);
@@ -128,6 +144,8 @@ class Solver {
   void computeDensities();
   StepContext context();
   double chooseTimeStep(double limit);
+  double initialTimeStep() const;
+  void capPressureVelocityChange(std::span<const Vec3f> before, double dt);
   void correctBoundaryPenetration();
   void advanceKinematicBoundaries(double dt);
   void checkFinite(const char* when) const;
@@ -151,7 +169,8 @@ class Solver {
   std::vector<std::unique_ptr<BoundaryObject>> boundaries_;
   std::vector<Vec3f> bx_, bv_;
   std::vector<float> bvol_;
-  std::vector<std::uint32_t> bObject_;  // owning object of each boundary particle
+  std::vector<std::uint32_t> bObject_;    // owning object of each boundary particle
+  std::vector<std::uint32_t> bTriangle_;  // its closest triangle in that object's mesh
   bool boundaryDirty_ = true;
 
   double time_ = 0, lastDt_ = 0;

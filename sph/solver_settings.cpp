@@ -60,6 +60,14 @@ void SolverSettings::validate(const std::string& path,
               boundary_min_distance_factor <= 2,
           path, "boundary_min_distance_factor", boundary_min_distance_factor,
           "must be in [0, 2] particle radii");
+  require(std::isfinite(boundary_rest_distance_factor) &&
+              boundary_rest_distance_factor >= boundary_min_distance_factor &&
+              boundary_rest_distance_factor <= 4,
+          path, "boundary_rest_distance_factor", boundary_rest_distance_factor,
+          "must be in [boundary_min_distance_factor, 4] particle radii");
+  positive(max_pressure_displacement_factor, "max_pressure_displacement_factor");
+  require(std::isfinite(max_time_step_growth) && max_time_step_growth >= 1, path,
+          "max_time_step_growth", max_time_step_growth, "must be >= 1");
 }
 
 }  // namespace il::sph

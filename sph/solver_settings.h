@@ -59,8 +59,24 @@ struct SolverSettings {
 
   /// Last-resort position correction against the boundary meshes (see Solver).
   bool boundary_correction = true;
-  /// Minimum distance of fluid particles to a boundary surface, in particle radii.
+  /// Minimum distance of fluid particles to a boundary surface, in particle radii: the
+  /// leak guard acts on particles that come closer (or cross the surface).
   double boundary_min_distance_factor = 0.5;
+  /// Rest distance between a boundary surface and the first fluid layer, in particle radii.
+  /// A single Akinci layer (sampled at 1.5 r) gives the first fluid layer the rest density at
+  /// about 2.0-2.25 r; fluid placed closer starts over-dense (+55 % at r), and the first
+  /// pressure solve turns that into speeds of metres per second. Initial fluid is placed at
+  /// least this far from every boundary, and the leak guard puts particles back at it.
+  double boundary_rest_distance_factor = 2.25;
+  /// Cap on the velocity change one pressure solve may give a particle, as a displacement
+  /// over the step in lattice spacings (2r). The solvers linearise the density about the
+  /// step's positions, which holds for displacements well below a spacing; a larger
+  /// correction is a breakdown (a particle deep in a wall, a near-collision), not physics.
+  double max_pressure_displacement_factor = 1.0;
+  /// First step: the CFL step of the free-fall speed sqrt(2 |g| H) from the fluid's
+  /// height H (not max_time_step_seconds); afterwards the step may grow by at most this
+  /// factor per step (>= 1).
+  double max_time_step_growth = 2.0;
 
   double supportRadius() const { return support_factor * particle_radius; }
 

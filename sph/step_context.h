@@ -29,6 +29,7 @@ struct StepStats {
   double divergenceErrorPercent = 0;  ///< mean divergence error reached, % of rho0 per step
   double maxSpeedMetresPerSecond = 0;
   std::size_t correctedParticles = 0;  ///< particles moved by the boundary correction
+  std::size_t cappedParticles = 0;     ///< particles whose pressure velocity change was capped
 };
 
 /// @brief Spans over the solver's state for one step. Valid only during the call.

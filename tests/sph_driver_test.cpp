@@ -91,7 +91,10 @@ TEST(SphDriver, StirrerBoundaryFollowsItsKeyframes) {
   for (const Vec3f& x : driver.solver().positions()) {
     EXPECT_FALSE(x.x() > 0.035f && x.x() < 0.085f && std::abs(x.y()) < 0.015f && x.z() > 0.015f);
   }
-  EXPECT_GT(driver.solver().particleCount(), 250u);
+  // 10 x 10 x 3 lattice sites; fluid keeps the boundary rest distance 2.25 r from every
+  // boundary, so the layer at z = 0.01 (2 r above the floor at -0.01) goes, and in each of
+  // the two others the 4 x 4 sites within 2.25 r of the paddle: 200 - 32.
+  EXPECT_EQ(driver.solver().particleCount(), 168u);
   for (int k = 0; k < 20; ++k) driver.advance(0.025);
   const auto& stirrer = driver.solver().boundary(driver.stirrerBoundaryIndex());
   const Vec3f moved = stirrer.worldFromObject() * Vec3f(0.06f, 0, 0.1f);

@@ -137,7 +137,9 @@ TEST(WindTunnel, DrivesTheBufferAndDeletesAtTheOutlet) {
   FlowControl flow;
   auto tunnel = std::make_unique<WindTunnel>(w, solver);
   const std::size_t filled = tunnel->fill(solver);
-  EXPECT_EQ(filled, 15u * 5u * 5u);
+  // 15 x 5 x 5 lattice sites; the fill keeps the boundary rest distance 2.25 r from the
+  // walls, which drops the sites r from them (the outer ring of the 5 x 5 cross-section).
+  EXPECT_EQ(filled, 15u * 3u * 3u);
   flow.setWindTunnel(std::move(tunnel));
   flow.attach(solver);
   solver.addStepCallback(
@@ -155,7 +157,7 @@ TEST(WindTunnel, DrivesTheBufferAndDeletesAtTheOutlet) {
     EXPECT_GT(x.y(), -0.005f);
     EXPECT_LT(x.y(), 0.105f);
   }
-  // The mean speed and a steady particle count are not checked here: this 5 x 5 particle
+  // The mean speed and a steady particle count are not checked here: this 3 x 3 particle
   // cross-section is all wall layer, and the solver's free outlet is not steady yet
   // (see the issue-3 report).
   EXPECT_GT(meanU, 0.0);

@@ -6,10 +6,13 @@
 // over-dense (+55 % at r, +6 % at 2 r on faces, more at edges and corners), which DFSPH
 // then removes in one step with speeds of metres per second.
 //
-// DISABLED, still open: the runs are now stable (no escape, mean density error at the
-// 0.05 % tolerance every step, mean speed 0.011 m/s after 3 s), but the fitted pressure
-// slope is 11 % (DFSPH) and 12 % (WCSPH) below rho0 g and the per-particle error is
-// 17 % / 24 %. Enable once the pressure field is within tolerance.
+// DISABLED, still open: with the 2.25 r wall clearance, the free-fall first step and the
+// divergence pressure taken over the divergence solve's own step, DFSPH meets the slope
+// (0.4 % off rho0 g), the fitted height (0.2669 vs 0.2713 m), the mean speed (0.0099 m/s)
+// and the 0.05 % density tolerance, with no escape, but the maximum speed after 3 s is
+// 0.069 m/s (limit 0.05): the tank still sloshes. WCSPH's slope is 12 % off (limit 10 %).
+// The slope is sensitive to the step history (max_time_step_growth 1.1 instead of 2 gave
+// 20 %), a sign that the Jacobi pressure is not settled yet. Enable once both pass.
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -103,7 +103,9 @@ void BM_BruteForceReference(benchmark::State& state) {
 BENCHMARK(BM_BruteForceReference)->Arg(4096)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 // SPlisHSPlasH's DamBreakModel: a 1 m water cube (39^3 = 59,319 particles of r = 0.0125 m,
-// as SPlisHSPlasH counts it) in the corner of a 4 x 3 x 1.5 m tank.
+// as SPlisHSPlasH counts it) in the corner of a 4 x 3 x 1.5 m tank. The 40^3 lattice of the
+// 1 m cube loses its layers r from the three walls (the boundary rest distance), as in
+// scenes/library/dam_break.json.
 std::unique_ptr<Solver> damBreak() {
   SolverSettings s;
   s.particle_radius = kRadius;
@@ -117,8 +119,7 @@ std::unique_ptr<Solver> damBreak() {
   s.viscosity = 0.01;
   auto solver = std::make_unique<Solver>(s);
   solver->addBoundary(makeBoxMesh(il::Aabb(Vec3f(0, 0, 0), Vec3f(4, 3, 1.5f))), "tank");
-  const float side = 39 * 2 * kRadius;
-  solver->addFluidBlock(il::Aabb(Vec3f(0, 0, 0), Vec3f(side, side, side)), Vec3f::Zero());
+  solver->addFluidBlock(il::Aabb(Vec3f(0, 0, 0), Vec3f(1, 1, 1)), Vec3f::Zero());
   return solver;
 }
 
