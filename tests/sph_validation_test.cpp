@@ -72,6 +72,15 @@ void printLeaks(const char* what, const LeakCounts& c) {
       c.maxSpeed);
 }
 
+/// Every particle in the cavity, and the fluid at rest.
+void expectInsideAndSettled(const LeakCounts& c) {
+  EXPECT_EQ(c.outsideHull, 0u);
+  EXPECT_EQ(c.belowBottom, 0u);
+  EXPECT_EQ(c.inWall, 0u);
+  EXPECT_EQ(c.outsideCavity, 0u);
+  EXPECT_LT(c.meanSpeed, 0.05);  // settled
+}
+
 void addSpeeds(const Solver& solver, LeakCounts& c) {
   c.particles = solver.particleCount();
   for (const Vec3f& v : solver.velocities()) {
@@ -111,11 +120,7 @@ TEST(CupLeak, NozzlePourIntoTheCupStaysInside) {
   }
   addSpeeds(solver, c);
   printLeaks("nozzle into makeCup", c);
-  EXPECT_EQ(c.outsideHull, 0u);
-  EXPECT_EQ(c.belowBottom, 0u);
-  EXPECT_EQ(c.inWall, 0u);
-  EXPECT_EQ(c.outsideCavity, 0u);
-  EXPECT_LT(c.meanSpeed, 0.05);  // settled
+  expectInsideAndSettled(c);
 }
 
 // A cup of five overlapping boxes appended into one mesh: each box keeps its own vertices
@@ -154,11 +159,7 @@ TEST(CupLeak, BlockDroppedIntoATriangleSoupCupStaysInside) {
   }
   addSpeeds(solver, c);
   printLeaks("block into soup cup", c);
-  EXPECT_EQ(c.outsideHull, 0u);
-  EXPECT_EQ(c.belowBottom, 0u);
-  EXPECT_EQ(c.inWall, 0u);
-  EXPECT_EQ(c.outsideCavity, 0u);
-  EXPECT_LT(c.meanSpeed, 0.05);  // settled
+  expectInsideAndSettled(c);
 }
 
 }  // namespace
