@@ -38,8 +38,9 @@ class CubicSplineKernel {
   float W0() const { return k_; }
 
   /// Gradient with respect to x_i of W(x_i - x_j), r = x_i - x_j; units 1/m^4.
-  Vec3f gradW(const Vec3f& r) const {
-    const float rl = r.norm();
+  Vec3f gradW(const Vec3f& r) const { return gradW(r, r.norm()); }
+  /// gradW with |r| already known (saves the square root when W is evaluated too).
+  Vec3f gradW(const Vec3f& r, float rl) const {
     const float q = rl / h_;
     // At r = 0 the gradient is zero by symmetry; dividing by rl there would give NaN.
     if (q >= 1.f || rl < 1e-9f) return Vec3f::Zero();
@@ -73,8 +74,10 @@ class WendlandC2Kernel {
   float W0() const { return c_; }
 
   /// dW/dr r/|r| = -210/(pi h^5) (1-q)^3 r: smooth at r = 0, no division needed.
-  Vec3f gradW(const Vec3f& r) const {
-    const float q = r.norm() / h_;
+  Vec3f gradW(const Vec3f& r) const { return gradW(r, r.norm()); }
+  /// gradW with |r| already known (saves the square root when W is evaluated too).
+  Vec3f gradW(const Vec3f& r, float rl) const {
+    const float q = rl / h_;
     if (q >= 1.f) return Vec3f::Zero();
     const float f = 1.f - q;
     return (g_ * f * f * f) * r;
@@ -104,6 +107,10 @@ class Kernel {
   float W0() const { return type_ == Type::CubicSpline ? cubic_.W0() : wendland_.W0(); }
   Vec3f gradW(const Vec3f& r) const {
     return type_ == Type::CubicSpline ? cubic_.gradW(r) : wendland_.gradW(r);
+  }
+  /// gradW with |r| already known, the same value as gradW(r).
+  Vec3f gradW(const Vec3f& r, float rl) const {
+    return type_ == Type::CubicSpline ? cubic_.gradW(r, rl) : wendland_.gradW(r, rl);
   }
 
  private:

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <memory>
 #include <string>
 
 #include <tbb/blocked_range.h>
@@ -124,14 +125,20 @@ void NeighborGrid::query(std::span<const Vec3f> queries, float radiusMetres, Nei
   if (m == 0 || sortedPoints_.empty()) return;
   const float r2 = radiusMetres * radiusMetres;
   const std::size_t chunks = (m + kQueryChunk - 1) / kQueryChunk;
-  std::vector<std::vector<std::uint32_t>> staged(chunks);
+  // Staging rows without zero-filling them first (every slot read back was written).
+  struct Staged {
+    std::unique_ptr<std::uint32_t[]> data;
+    std::size_t capacity = 0, used = 0;
+  };
+  std::vector<Staged> staged(chunks);
   const std::size_t nx = dims_.x(), ny = dims_.y();
   const float rc = radiusMetres * invCell_, rc2 = rc * rc;
   const float big = float(dims_.maxCoeff() + 2);
   tbb::parallel_for(Range(0, chunks, 1), [&](const Range& cr) {
     for (std::size_t chunk = cr.begin(); chunk != cr.end(); ++chunk) {
-      std::vector<std::uint32_t>& buf = staged[chunk];
-      buf.resize(kQueryChunk * 48);
+      Staged& buf = staged[chunk];
+      buf.capacity = kQueryChunk * 48;
+      buf.data = std::make_unique_for_overwrite<std::uint32_t[]>(buf.capacity);
       std::size_t used = 0;
       const std::size_t end = std::min(m, (chunk + 1) * kQueryChunk);
       for (std::size_t i = chunk * kQueryChunk; i < end; ++i) {
@@ -164,8 +171,14 @@ void NeighborGrid::query(std::span<const Vec3f> queries, float radiusMetres, Nei
               const std::uint32_t kb = cellStart_[row + x0], ke = cellStart_[row + x1 + 1];
               // Branch-free append: about half the candidates hit, at random, which a
               // branch would mispredict; write always and advance the end on a hit.
-              if (buf.size() < used + (ke - kb)) buf.resize(2 * (used + (ke - kb)));
-              std::uint32_t* out = buf.data();
+              if (buf.capacity < used + (ke - kb)) {
+                const std::size_t grown = 2 * (used + (ke - kb));
+                auto bigger = std::make_unique_for_overwrite<std::uint32_t[]>(grown);
+                std::copy(buf.data.get(), buf.data.get() + used, bigger.get());
+                buf.data = std::move(bigger);
+                buf.capacity = grown;
+              }
+              std::uint32_t* out = buf.data.get();
               for (std::uint32_t k = kb; k < ke; ++k) {
                 const std::uint32_t j = sortedIndex_[k];
                 out[used] = j;
@@ -176,14 +189,14 @@ void NeighborGrid::query(std::span<const Vec3f> queries, float radiusMetres, Nei
         }
         out.offsets[i + 1] = static_cast<std::uint32_t>(used - before);
       }
-      buf.resize(used);
+      buf.used = used;
     }
   });
   for (std::size_t i = 0; i < m; ++i) out.offsets[i + 1] += out.offsets[i];
   out.indices.resize(out.offsets[m]);
   tbb::parallel_for(Range(0, chunks, 1), [&](const Range& cr) {
     for (std::size_t chunk = cr.begin(); chunk != cr.end(); ++chunk)
-      std::copy(staged[chunk].begin(), staged[chunk].end(),
+      std::copy(staged[chunk].data.get(), staged[chunk].data.get() + staged[chunk].used,
                 out.indices.begin() + out.offsets[chunk * kQueryChunk]);
   });
 }

@@ -33,21 +33,23 @@ double mean(std::span<const float> values) {
 }
 
 // sum_j V_j (v_i - v_j) . gradW_ij + sum_b V_b (v_i - v_b) . gradW_ib: the rate of change of
-// the density ratio (continuity equation), 1/s.
-inline float densityRate(const StepContext& c, std::size_t i) {
+// the density ratio (continuity equation), 1/s. The boundary part is
+// v_i . boundaryGrad_i - boundaryVel_i with both sums cached per step (boundary particles
+// do not move within a step), so iterations never walk the boundary lists.
+inline float densityRate(const StepContext& c, std::span<const Vec3f> boundaryGrad,
+                         std::span<const float> boundaryVel, std::size_t i) {
   const Vec3f vi = c.velocities[i];
   float d = 0.f;
   const NeighborLists& fl = *c.fluid.lists;
-  for (std::uint32_t k = fl.offsets[i]; k < fl.offsets[i + 1]; ++k) {
-    const std::uint32_t j = fl.indices[k];
-    d += c.volumes[j] * (vi - c.velocities[j]).dot(c.fluid.gradW[k]);
+  const std::uint32_t* idx = fl.indices.data();
+  const Vec3f* gradW = c.fluid.gradW.data();
+  const float* vol = c.volumes.data();
+  const Vec3f* v = c.velocities.data();
+  for (std::uint32_t k = fl.offsets[i], e = fl.offsets[i + 1]; k < e; ++k) {
+    const std::uint32_t j = idx[k];
+    d += vol[j] * (vi - v[j]).dot(gradW[k]);
   }
-  const NeighborLists& bl = *c.boundary.lists;
-  for (std::uint32_t k = bl.offsets[i]; k < bl.offsets[i + 1]; ++k) {
-    const std::uint32_t b = bl.indices[k];
-    d += c.boundaryVolumes[b] * (vi - c.boundaryVelocities[b]).dot(c.boundary.gradW[k]);
-  }
-  return d;
+  return d + (vi.dot(boundaryGrad[i]) - boundaryVel[i]);
 }
 
 }  // namespace
@@ -70,6 +72,8 @@ void PressureSolverDFSPH::resize(std::size_t n) {
   k_.resize(n);
   kDensity_.resize(n, 0.f);
   kDivergence_.resize(n, 0.f);
+  boundaryGrad_.resize(n);
+  boundaryVel_.resize(n);
 }
 
 void PressureSolverDFSPH::remap(std::span<const std::uint32_t> oldIndexOfNew) {
@@ -84,8 +88,9 @@ void PressureSolverDFSPH::remap(std::span<const std::uint32_t> oldIndexOfNew) {
 
 std::size_t PressureSolverDFSPH::memoryBytes() const {
   return (alpha_.capacity() + source_.capacity() + k_.capacity() + kDensity_.capacity() +
-          kDivergence_.capacity()) *
-         sizeof(float);
+          kDivergence_.capacity() + boundaryVel_.capacity()) *
+             sizeof(float) +
+         boundaryGrad_.capacity() * sizeof(Vec3f);
 }
 
 void PressureSolverDFSPH::computeFactors(const StepContext& c) {
@@ -99,9 +104,20 @@ void PressureSolverDFSPH::computeFactors(const StepContext& c) {
         sum += g;
         sq += g.squaredNorm();
       }
+      // Boundary sums, kept for the iterations: sum_b V_b gradW_ib and
+      // sum_b V_b v_b . gradW_ib.
+      Vec3f bsum = Vec3f::Zero();
+      float bvel = 0.f;
       const NeighborLists& bl = *c.boundary.lists;
-      for (std::uint32_t k = bl.offsets[i]; k < bl.offsets[i + 1]; ++k)
-        sum += c.boundaryVolumes[bl.indices[k]] * c.boundary.gradW[k];
+      for (std::uint32_t k = bl.offsets[i]; k < bl.offsets[i + 1]; ++k) {
+        const std::uint32_t b = bl.indices[k];
+        const Vec3f g = c.boundaryVolumes[b] * c.boundary.gradW[k];
+        bsum += g;
+        bvel += c.boundaryVelocities[b].dot(g);
+      }
+      boundaryGrad_[i] = bsum;
+      boundaryVel_[i] = bvel;
+      sum += bsum;
       const float denom = sum.squaredNorm() + sq;
       alpha_[i] = denom > 1e-6f ? 1.f / denom : 0.f;
     }
@@ -112,8 +128,9 @@ double PressureSolverDFSPH::computeDivergence(const StepContext& c, bool clampSp
   tbb::parallel_for(Range(0, c.size()), [&](const Range& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       const std::uint32_t nn = c.fluid.lists->count(i) + c.boundary.lists->count(i);
-      source_[i] =
-          (clampSparse && nn < kMinNeighborsForDivergence) ? 0.f : std::max(0.f, densityRate(c, i));
+      source_[i] = (clampSparse && nn < kMinNeighborsForDivergence)
+                       ? 0.f
+                       : std::max(0.f, densityRate(c, boundaryGrad_, boundaryVel_, i));
     }
   });
   return mean(source_);
@@ -123,26 +140,26 @@ double PressureSolverDFSPH::computeDensityError(const StepContext& c, double dt)
   const float fdt = float(dt);
   tbb::parallel_for(Range(0, c.size()), [&](const Range& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i)
-      source_[i] = std::max(0.f, c.densityRatios[i] + fdt * densityRate(c, i) - 1.f);
+      source_[i] = std::max(
+          0.f, c.densityRatios[i] + fdt * densityRate(c, boundaryGrad_, boundaryVel_, i) - 1.f);
   });
   return mean(source_);
 }
 
 void PressureSolverDFSPH::applyStiffness(StepContext& c, std::span<const float> k, float scale) {
+  const NeighborLists& fl = *c.fluid.lists;
+  const std::uint32_t* idx = fl.indices.data();
+  const Vec3f* gradW = c.fluid.gradW.data();
+  const float* vol = c.volumes.data();
   tbb::parallel_for(Range(0, c.size()), [&](const Range& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       const float ki = k[i];
       Vec3f dv = Vec3f::Zero();
-      const NeighborLists& fl = *c.fluid.lists;
-      for (std::uint32_t n = fl.offsets[i]; n < fl.offsets[i + 1]; ++n) {
-        const std::uint32_t j = fl.indices[n];
-        dv += (c.volumes[j] * (ki + k[j])) * c.fluid.gradW[n];
+      for (std::uint32_t n = fl.offsets[i], e = fl.offsets[i + 1]; n < e; ++n) {
+        const std::uint32_t j = idx[n];
+        dv += (vol[j] * (ki + k[j])) * gradW[n];
       }
-      if (ki != 0.f) {
-        const NeighborLists& bl = *c.boundary.lists;
-        for (std::uint32_t n = bl.offsets[i]; n < bl.offsets[i + 1]; ++n)
-          dv += (c.boundaryVolumes[bl.indices[n]] * ki) * c.boundary.gradW[n];
-      }
+      if (ki != 0.f) dv += ki * boundaryGrad_[i];
       c.velocities[i] -= scale * dv;
     }
   });

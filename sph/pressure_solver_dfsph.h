@@ -49,12 +49,14 @@ class PressureSolverDFSPH final : public PressureSolver {
   double densityTolerance_, divergenceTolerance_;
   int minIterations_, maxIterations_;
   bool divergenceSolve_, warmStart_;
-  double divergenceDt_ = 0;         // the step the last divergence solve ran with (s)
-  std::vector<float> alpha_;        // m^2
-  std::vector<float> source_;       // density error (ratio) or divergence (ratio per s)
-  std::vector<float> k_;            // this iteration's stiffness, m^2 (density) or m^2/s
-  std::vector<float> kDensity_;     // total kappa (1/s^2 scale) of the last density solve
-  std::vector<float> kDivergence_;  // accumulated stiffness of the last divergence solve
+  double divergenceDt_ = 0;          // the step the last divergence solve ran with (s)
+  std::vector<float> alpha_;         // m^2
+  std::vector<float> source_;        // density error (ratio) or divergence (ratio per s)
+  std::vector<float> k_;             // this iteration's stiffness, m^2 (density) or m^2/s
+  std::vector<float> kDensity_;      // total kappa (1/s^2 scale) of the last density solve
+  std::vector<float> kDivergence_;   // accumulated stiffness of the last divergence solve
+  std::vector<Vec3f> boundaryGrad_;  // sum_b V_b gradW_ib of this step, 1/m
+  std::vector<float> boundaryVel_;   // sum_b V_b v_b . gradW_ib of this step, 1/s
 };
 
 }  // namespace il::sph

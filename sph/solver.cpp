@@ -152,13 +152,15 @@ void Solver::findNeighbors() {
       const Vec3f xi = x[i];
       for (std::uint32_t k = ff_.offsets[i]; k < ff_.offsets[i + 1]; ++k) {
         const Vec3f d = xi - x[ff_.indices[k]];
-        ffW_[k] = kernel_.W(d.norm());
-        ffGradW_[k] = kernel_.gradW(d);
+        const float rl = d.norm();
+        ffW_[k] = kernel_.W(rl);
+        ffGradW_[k] = kernel_.gradW(d, rl);
       }
       for (std::uint32_t k = fb_.offsets[i]; k < fb_.offsets[i + 1]; ++k) {
         const Vec3f d = xi - bx_[fb_.indices[k]];
-        fbW_[k] = kernel_.W(d.norm());
-        fbGradW_[k] = kernel_.gradW(d);
+        const float rl = d.norm();
+        fbW_[k] = kernel_.W(rl);
+        fbGradW_[k] = kernel_.gradW(d, rl);
       }
     }
   });
