@@ -71,8 +71,6 @@ std::string lowercase(std::string_view text) {
   return out;
 }
 
-namespace {
-
 /// A number token, whole; nan and inf are accepted (validate() reports them), overflow
 /// becomes inf. std::nullopt when the token is not a number.
 std::optional<double> parseNumber(std::string_view token) {
@@ -84,6 +82,8 @@ std::optional<double> parseNumber(std::string_view token) {
   return value;
 }
 
+namespace {
+
 /// A vertex index from a file value: anything but a non-negative integer in range stays
 /// invalid, so that validate() names it instead of it wrapping onto a real vertex.
 std::uint32_t toIndex(double value) {
@@ -94,26 +94,7 @@ std::uint32_t toIndex(double value) {
   return static_cast<std::uint32_t>(value);
 }
 
-/// Splits text into lines (without "\n" or "\r\n") and lines into blank-separated tokens.
-class LineReader {
- public:
-  explicit LineReader(std::string_view text) : text_(text) {}
-  bool next(std::string_view& line) {
-    if (text_.empty()) return false;
-    ++number_;
-    const std::size_t end = text_.find('\n');
-    line = text_.substr(0, end);
-    text_ = end == std::string_view::npos ? std::string_view{} : text_.substr(end + 1);
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    return true;
-  }
-  std::size_t number() const { return number_; }
-  std::string_view rest() const { return text_; }
-
- private:
-  std::string_view text_;
-  std::size_t number_ = 0;
-};
+}  // namespace
 
 void splitTokens(std::string_view line, std::vector<std::string_view>& tokens) {
   tokens.clear();
@@ -125,34 +106,11 @@ void splitTokens(std::string_view line, std::vector<std::string_view>& tokens) {
   }
 }
 
+namespace {
+
 bool onlyBlanks(std::string_view text) {
   return text.find_first_not_of(std::string_view(" \t\r\n\f\v\0", 7)) == std::string_view::npos;
 }
-
-/// Reads binary values of a given byte order, failing with the file name at the end.
-class ByteReader {
- public:
-  ByteReader(std::string_view bytes, bool bigEndian, const std::string& source)
-      : bytes_(bytes),
-        swap_((std::endian::native == std::endian::big) != bigEndian),
-        source_(source) {}
-  template <typename T>
-  T read() {
-    if (bytes_.size() - pos_ < sizeof(T)) throw IoError(source_ + ": file ends early (truncated)");
-    std::array<char, sizeof(T)> b;
-    std::memcpy(b.data(), bytes_.data() + pos_, sizeof(T));
-    pos_ += sizeof(T);
-    if (swap_) std::reverse(b.begin(), b.end());
-    return std::bit_cast<T>(b);
-  }
-  std::string_view rest() const { return bytes_.substr(pos_); }
-
- private:
-  std::string_view bytes_;
-  std::size_t pos_ = 0;
-  bool swap_;
-  const std::string& source_;
-};
 
 // ---------------------------------------------------------------------------------------
 // OBJ
@@ -558,115 +516,6 @@ PolygonSoup readOff(const std::filesystem::path& path) {
     soup.addPolygon(polygon);
   }
   if (nextTokens()) throw IoError(where() + ": data after the last OFF face (counts too small?)");
-  return soup;
-}
-
-namespace {
-
-// ---------------------------------------------------------------------------------------
-// STL
-
-/// Joins bit-identical corner positions so that an STL soup gets shared vertices without
-/// touching the faces. -0 and +0 are one position.
-class VertexWelder {
- public:
-  explicit VertexWelder(PolygonSoup& soup) : soup_(soup) {}
-  std::uint32_t add(const Vec3f& p) {
-    std::array<std::uint32_t, 3> key;
-    for (int axis = 0; axis < 3; ++axis) key[axis] = std::bit_cast<std::uint32_t>(p[axis] + 0.f);
-    const auto [it, inserted] =
-        index_.try_emplace(key, static_cast<std::uint32_t>(soup_.vertices.size()));
-    if (inserted) soup_.vertices.push_back(p);
-    return it->second;
-  }
-
- private:
-  struct KeyHash {
-    std::size_t operator()(const std::array<std::uint32_t, 3>& k) const {
-      std::uint64_t h = 0xcbf29ce484222325ull;
-      for (const std::uint32_t v : k) h = (h ^ v) * 0x100000001b3ull;
-      return static_cast<std::size_t>(h ^ (h >> 29));
-    }
-  };
-  PolygonSoup& soup_;
-  std::unordered_map<std::array<std::uint32_t, 3>, std::uint32_t, KeyHash> index_;
-};
-
-}  // namespace
-
-/// Binary when the size matches the facet count in the header (even if the header starts
-/// with "solid", as some exporters write), ASCII otherwise. A loop of more than 3 corners
-/// is fan-triangulated like a polygon.
-PolygonSoup readStl(const std::filesystem::path& path) {
-  const std::string source = path.string();
-  const std::string data = readFile(path);
-  PolygonSoup soup;
-  VertexWelder welder(soup);
-
-  if (data.size() >= 84) {
-    ByteReader in(std::string_view(data).substr(80), false, source);
-    const auto count = in.read<std::uint32_t>();
-    const std::uint64_t expected = 84 + 50 * static_cast<std::uint64_t>(count);
-    // ASCII STL has no NUL byte; a binary one nearly always does (its facet count's top
-    // byte, at least): a size mismatch then means a truncated or padded binary file.
-    if (expected != data.size() && data.find('\0') != std::string::npos) {
-      throw IoError(source + ": binary STL of " + std::to_string(count) + " facets needs " +
-                    std::to_string(expected) + " bytes, the file has " +
-                    std::to_string(data.size()));
-    }
-    if (expected == data.size()) {
-      std::array<std::uint32_t, 3> facet;
-      for (std::uint32_t f = 0; f < count; ++f) {
-        for (int k = 0; k < 3; ++k) in.read<float>();  // normal, recomputed from the corners
-        for (int c = 0; c < 3; ++c) {
-          const float x = in.read<float>(), y = in.read<float>(), z = in.read<float>();
-          facet[c] = welder.add(Vec3f(x, y, z));
-        }
-        in.read<std::uint16_t>();  // attribute byte count
-        soup.addPolygon(facet);
-      }
-      return soup;
-    }
-  }
-
-  LineReader lines(data);
-  std::string_view line;
-  std::vector<std::string_view> tokens;
-  bool any = false;
-  bool inLoop = false;
-  std::vector<std::uint32_t> loop;
-  while (lines.next(line)) {
-    splitTokens(line, tokens);
-    if (tokens.empty()) continue;
-    const std::string keyword = lowercase(tokens[0]);
-    const std::string where = source + ":" + std::to_string(lines.number());
-    if (!any && keyword != "solid") {
-      throw IoError(source + ": not an STL file (neither a binary size match nor 'solid')");
-    }
-    any = true;
-    if (keyword == "outer") {
-      if (inLoop) throw IoError(where + ": 'outer loop' inside a loop");
-      inLoop = true;
-      loop.clear();
-    } else if (keyword == "vertex") {
-      if (!inLoop) throw IoError(where + ": 'vertex' outside 'outer loop'");
-      if (tokens.size() < 4) throw IoError(where + ": vertex has fewer than 3 coordinates");
-      Vec3f p;
-      for (int axis = 0; axis < 3; ++axis) {
-        const std::optional<double> v = parseNumber(tokens[axis + 1]);
-        if (!v) throw IoError(where + ": cannot parse '" + std::string(tokens[axis + 1]) + "'");
-        p[axis] = static_cast<float>(*v);
-      }
-      loop.push_back(welder.add(p));
-    } else if (keyword == "endloop") {
-      if (!inLoop) throw IoError(where + ": 'endloop' without 'outer loop'");
-      inLoop = false;
-      soup.addPolygon(loop);
-    }
-    // solid, facet normal, endfacet and endsolid carry nothing we keep.
-  }
-  if (!any) throw IoError(source + ": not an STL file (no 'solid')");
-  if (inLoop) throw IoError(source + ": file ends inside an 'outer loop'");
   return soup;
 }
 
