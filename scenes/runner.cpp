@@ -78,15 +78,7 @@ std::unique_ptr<drivers::MotionDriver> makeDriver(const Scene& scene, std::size_
     drivers::RigidDriverSettings settings;
     settings.particle_count = spec.particle_count;
     settings.seed = Rng::mix(seed, 100 + index);
-    for (const KeyframeSpec& k : spec.keyframes) {
-      drivers::RigidKeyframe key;
-      key.time_seconds = k.time_seconds;
-      key.translation =
-          Vec3f(static_cast<float>(k.translate[0]), static_cast<float>(k.translate[1]),
-                static_cast<float>(k.translate[2]));
-      key.rotation = rotationFromDegrees(k.rotate_deg);
-      settings.keyframes.push_back(key);
-    }
+    settings.keyframes = rigidKeyframes(spec.keyframes);
     try {
       settings.validate("/drivers/" + std::to_string(index));
     } catch (const ConfigError& e) {

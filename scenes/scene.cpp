@@ -219,13 +219,7 @@ void readSphDriver(ObjectReader& r, DriverSpec& d, const std::filesystem::path& 
     readMesh(st, *d.stirrer, sceneDir, file);
     d.keyframes = readKeyframes(st, file);
     st.finish();
-    for (const KeyframeSpec& k : d.keyframes) {
-      drivers::RigidKeyframe key;
-      key.time_seconds = k.time_seconds;
-      key.translation = toVec(k.translate).cast<float>();
-      key.rotation = rotationFromDegrees(k.rotate_deg);
-      s.stirrer_keyframes.push_back(key);
-    }
+    s.stirrer_keyframes = rigidKeyframes(d.keyframes);
   }
   r.optional("tracked_particle_count", s.tracked_particle_count);
   r.optional("duration_seconds", s.duration_seconds);
@@ -271,6 +265,19 @@ Quatf rotationFromDegrees(const std::array<double, 3>& deg) {
                                Eigen::AngleAxisd(deg[1] * k, Eigen::Vector3d::UnitY()) *
                                Eigen::AngleAxisd(deg[0] * k, Eigen::Vector3d::UnitX());
   return q.cast<float>();
+}
+
+std::vector<drivers::RigidKeyframe> rigidKeyframes(const std::vector<KeyframeSpec>& keys) {
+  std::vector<drivers::RigidKeyframe> out;
+  out.reserve(keys.size());
+  for (const KeyframeSpec& k : keys) {
+    drivers::RigidKeyframe key;
+    key.time_seconds = k.time_seconds;
+    key.translation = Vec3d(k.translate[0], k.translate[1], k.translate[2]).cast<float>();
+    key.rotation = rotationFromDegrees(k.rotate_deg);
+    out.push_back(key);
+  }
+  return out;
 }
 
 Affine3f TransformSpec::matrix() const {

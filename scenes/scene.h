@@ -53,6 +53,9 @@ struct KeyframeSpec {
   std::array<double, 3> rotate_deg{0, 0, 0};
 };
 
+/// Keyframes as the rigid driver takes them (rotations from degrees).
+std::vector<drivers::RigidKeyframe> rigidKeyframes(const std::vector<KeyframeSpec>& keys);
+
 /// A boundary mesh of an SPH driver.
 struct SphBoundarySpec {
   MeshSpec shape;  ///< JSON: mesh, units, transform
