@@ -273,7 +273,7 @@ std::vector<drivers::RigidKeyframe> rigidKeyframes(const std::vector<KeyframeSpe
   for (const KeyframeSpec& k : keys) {
     drivers::RigidKeyframe key;
     key.time_seconds = k.time_seconds;
-    key.translation = Vec3d(k.translate[0], k.translate[1], k.translate[2]).cast<float>();
+    key.translation = toVec(k.translate).cast<float>();
     key.rotation = rotationFromDegrees(k.rotate_deg);
     out.push_back(key);
   }
