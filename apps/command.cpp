@@ -1,0 +1,82 @@
+#include "apps/command.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <string>
+
+namespace il::apps {
+namespace {
+
+void addCommonOptions(CLI::App* cmd, CommonOptions& common) {
+  cmd->add_option("--threads", common.threads, "Worker threads (default: all cores)")
+      ->check(CLI::Range(1, 1024));
+  cmd->add_option("--seed", common.seed,
+                  "Random seed (overrides the scene's; no effect on commands that only read "
+                  "signatures)");
+  cmd->add_flag("-q,--quiet", common.quiet, "No progress output");
+}
+
+class ProgressPrinter {
+ public:
+  explicit ProgressPrinter(bool quiet) : quiet_(quiet), tty_(isatty(STDERR_FILENO) != 0) {}
+
+  void operator()(std::string_view stage, double fraction) {
+    if (quiet_) return;
+    const int percent = static_cast<int>(std::floor(fraction * 100.0 + 1e-9));
+    if (stage != stage_) {
+      if (tty_ && !stage_.empty()) std::cerr << "\n";
+      stage_ = stage;
+      lastPrinted_ = -100;
+    }
+    if (tty_) {
+      if (percent == lastPrinted_) return;
+      std::cerr << "\r" << stage << " " << percent << "%" << std::flush;
+      if (percent >= 100) std::cerr << "\n";
+      lastPrinted_ = percent;
+    } else if (percent >= lastPrinted_ + 10 || (percent == 100 && lastPrinted_ != 100)) {
+      std::cerr << stage << " " << percent << "%\n";
+      lastPrinted_ = percent;
+    }
+  }
+
+ private:
+  bool quiet_, tty_;
+  std::string stage_;
+  int lastPrinted_ = -100;
+};
+
+}  // namespace
+
+CLI::App* CommandSet::add(const std::string& name, const std::string& description,
+                          std::function<void()> action) {
+  return add(&app_, name, description, std::move(action));
+}
+
+CLI::App* CommandSet::add(CLI::App* parent, const std::string& name, const std::string& description,
+                          std::function<void()> action) {
+  CLI::App* cmd = parent->add_subcommand(name, description);
+  addCommonOptions(cmd, common_);
+  actions_.emplace_back(cmd, std::move(action));
+  return cmd;
+}
+
+bool CommandSet::runChosen() const {
+  // Nested subcommands come after their parents, so the last parsed one is the deepest.
+  const std::function<void()>* chosen = nullptr;
+  for (const auto& [cmd, action] : actions_) {
+    if (cmd->parsed()) chosen = &action;
+  }
+  if (!chosen) return false;
+  (*chosen)();
+  return true;
+}
+
+ProgressFn makeProgressPrinter(bool quiet) {
+  auto printer = std::make_shared<ProgressPrinter>(quiet);
+  return [printer](std::string_view stage, double fraction) { (*printer)(stage, fraction); };
+}
+
+}  // namespace il::apps

@@ -1,0 +1,56 @@
+#pragma once
+/// @file
+/// @brief How the `landscape` tool's subcommands plug in: each `cmd_*.cpp` registers its
+/// subcommands with a CommandSet; main() parses, then runs the chosen one's action.
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "core/progress.h"
+
+namespace il::apps {
+
+/// Options every subcommand accepts.
+struct CommonOptions {
+  std::optional<std::size_t> threads;
+  std::optional<std::uint64_t> seed;
+  bool quiet = false;
+};
+
+/// The subcommands and what each does when chosen. Actions throw il::Error on bad input;
+/// main() turns that into a one-line message and exit code 1.
+class CommandSet {
+ public:
+  CommandSet(CLI::App& app, CommonOptions& common) : app_(app), common_(common) {}
+
+  /// Adds subcommand `name` with --threads, --seed and -q; `action` runs when it is chosen.
+  CLI::App* add(const std::string& name, const std::string& description,
+                std::function<void()> action);
+  /// Adds a nested subcommand (e.g. `dataset merge`) under `parent`.
+  CLI::App* add(CLI::App* parent, const std::string& name, const std::string& description,
+                std::function<void()> action);
+
+  CommonOptions& common() { return common_; }
+  /// Runs the action of the chosen (deepest) subcommand; false when none was chosen.
+  bool runChosen() const;
+
+ private:
+  CLI::App& app_;
+  CommonOptions& common_;
+  std::vector<std::pair<CLI::App*, std::function<void()>>> actions_;
+};
+
+/// Prints stage progress on stderr: a rewritten line on a terminal, every 10 % otherwise.
+/// Quiet printers print nothing.
+ProgressFn makeProgressPrinter(bool quiet);
+
+// Registration functions, one per cmd_*.cpp.
+void registerRunCommands(CommandSet& commands);
+
+}  // namespace il::apps
