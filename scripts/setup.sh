@@ -9,5 +9,6 @@ $SUDO apt-get install -y -qq \
   build-essential cmake ninja-build pkg-config git \
   libeigen3-dev libtbb-dev libopenvdb-dev libboost-iostreams-dev libblosc-dev zlib1g-dev \
   libnanoflann-dev libopenmesh-dev libtinyobjloader-dev libassimp-dev \
-  nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev >/dev/null
+  nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev \
+  assimp-testmodels >/dev/null
 echo "setup: dependencies installed"
