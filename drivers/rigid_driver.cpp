@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "core/surface_sampling.h"
+#include "drivers/motion_sampling.h"
 
 namespace il::drivers {
 
@@ -73,8 +74,10 @@ RigidDriver::RigidDriver(TriangleMesh objectFrameMesh, RigidDriverSettings setti
     segmentOmega_.push_back(aa.axis() * (aa.angle() / dt));
   }
 
-  const std::vector<SurfaceSample> samples =
-      sampleSurface(objectMesh_, settings_.particle_count, settings_.seed);
+  MotionSamplingSettings sampling;
+  sampling.particle_count = settings_.particle_count;
+  sampling.seed = settings_.seed;
+  const std::vector<SurfaceSample> samples = sampleMotionParticles(objectMesh_, sampling);
   const std::size_t n = samples.size();
   objectPoints_.resize(n);
   ids_.resize(n);

@@ -52,10 +52,10 @@ struct RigidDriverSettings {
 /// `v = (T_{k+1} - T_k) / Δt + ω × (R(t) x_obj)` with the constant world-frame angular
 /// velocity `ω = θ â / Δt` of the segment. Outside the keyed range v = 0.
 ///
-/// Particle i (id i, 0 <= i < particle_count) is a fixed point of the object: an
-/// area-weighted sample of the surface drawn with `seed`, stored in the object frame.
-/// (Random samples can clump; the farthest-point sampler, when it lands in drivers/, will
-/// spread them more evenly without changing this interface.)
+/// Particle i (id i, 0 <= i < particle_count) is a fixed point of the object, stored in the
+/// object frame: the i-th pick of bilateral farthest point sampling (drivers/motion_sampling.h,
+/// the paper's motion-particle sampling) seeded with `seed`, so particles spread evenly and
+/// crowd where the surface has fine detail.
 /// The state is computed in double precision and stored as floats.
 class RigidDriver : public MotionDriver {
  public:
