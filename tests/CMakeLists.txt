@@ -11,6 +11,10 @@ foreach(src ${IL_TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE
     IL_SOURCE_DIR="${PROJECT_SOURCE_DIR}" IL_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/output")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # Tests named *_cli_test run the built `landscape` binary.
+  if(name MATCHES "_cli_test$")
+    add_dependencies(${name} landscape)
+  endif()
 endforeach()
 
 if(IL_BUILD_BENCHMARKS)

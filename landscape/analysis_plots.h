@@ -1,0 +1,46 @@
+#pragma once
+/// @file
+/// @brief SVG pictures of analysis results: precision-recall curves, a labelled 2-D
+/// embedding scatter, and a distance-matrix heat map. Same plain-SVG style as
+/// signature_plot.h; every file is written atomically.
+
+#include <filesystem>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "landscape/distance_matrix.h"
+
+namespace il::landscape {
+
+/// One curve of a precision-recall plot.
+struct PrCurve {
+  std::string name;
+  std::vector<double> recall, precision;  ///< same length; NaN points are skipped
+};
+
+/// @brief Precision (y) against recall (x), both on [0, 1], one coloured polyline with
+/// markers per curve and a legend.
+void writePrCurvesSvg(const std::filesystem::path& path, std::span<const PrCurve> curves,
+                      const std::string& title);
+
+/// @brief Scatter of the first two columns of `coordinates` (a single column plots on
+/// y = 0), one colour per label with a legend, each point annotated with its name.
+/// @throw DataError when names, labels and rows differ in count.
+void writeEmbeddingSvg(const std::filesystem::path& path, const Eigen::MatrixXd& coordinates,
+                       std::span<const std::string> names, std::span<const std::string> labels,
+                       const std::string& title);
+
+/// @brief Heat map of `d`, rows and columns ordered by label (stable: items of one label
+/// keep their order), white = 0 to dark blue = max, with class boundaries and labels.
+/// @throw DataError when labels differ in count from the matrix.
+void writeDistanceMatrixSvg(const std::filesystem::path& path, const DistanceMatrix& d,
+                            std::span<const std::string> names, std::span<const std::string> labels,
+                            const std::string& title);
+
+/// Indices 0..n-1 stably sorted by label (the heat map's order).
+std::vector<std::size_t> orderByLabel(std::span<const std::string> labels);
+
+}  // namespace il::landscape

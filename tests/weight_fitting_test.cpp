@@ -1,0 +1,151 @@
+#include "landscape/weight_fitting.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <set>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/random.h"
+#include "landscape/retrieval.h"
+
+namespace il::landscape {
+namespace {
+
+constexpr int kBins = 8;
+
+std::vector<double> histogram(Rng& rng, int peak, double height) {
+  std::vector<double> h(kBins);
+  double sum = 0.0;
+  for (int b = 0; b < kBins; ++b) {
+    h[b] = rng.uniform() + (b == peak ? height : 0.0);
+    sum += h[b];
+  }
+  for (double& v : h) v /= sum;
+  return h;
+}
+
+/// Only vorticity carries the class (a weak peak); every other attribute is strong noise
+/// whose peak moves at random, so the default weights (vorticity 1 of 7) retrieve poorly.
+Signature item(int cls, Rng& rng) {
+  Signature s;
+  s.settings.bins = kBins;
+  s.settings.time_spans = 1;
+  s.spans.resize(1);
+  s.spans[0].active_sensors = 1;
+  for (int a = 0; a < kAttributeCount; ++a) {
+    const bool signal = a == static_cast<int>(Attribute::Vorticity);
+    s.spans[0].histograms[a] = signal ? histogram(rng, 2 * cls, 1.5)
+                                      : histogram(rng, static_cast<int>(rng.below(kBins)), 3.0);
+  }
+  return s;
+}
+
+struct Synthetic {
+  std::vector<Signature> sigs;
+  std::vector<std::string> labels;
+};
+
+Synthetic synthetic() {
+  Rng rng(11);
+  Synthetic s;
+  for (int i = 0; i < 36; ++i) {
+    s.sigs.push_back(item(i % 3, rng));
+    s.labels.push_back("class" + std::to_string(i % 3));
+  }
+  return s;
+}
+
+TEST(WeightFitting, RaisesTheSeparatingAttributeAndImprovesHeldOutMap) {
+  const Synthetic s = synthetic();
+  const auto per = attributeDistanceMatrices(s.sigs);
+  const WeightFitResult r = fitWeights(per, s.labels);
+  const int vort = static_cast<int>(Attribute::Vorticity);
+  double sum = 0.0;
+  for (double v : r.weights.w) sum += v;
+  EXPECT_NEAR(sum, kAttributeCount, 1e-12);
+  // Vorticity's share of the total weight grows beyond its default 1/7 and dominates.
+  EXPECT_GT(r.weights.w[vort] / sum, 0.5) << r.weights.w[vort];
+  for (int a = 0; a < kAttributeCount; ++a) {
+    if (a != vort) {
+      EXPECT_LT(r.weights.w[a], r.weights.w[vort]);
+    }
+  }
+  EXPECT_GT(r.train_map, r.train_map_initial + 0.1);
+  EXPECT_GT(r.test_map, r.test_map_initial + 0.1);
+  EXPECT_GT(r.test_map, 0.8);
+  // The reported held-out figure is a plain retrieval on the held-out items.
+  std::vector<std::string> testLabels;
+  for (std::size_t i : r.split.test) testLabels.push_back(s.labels[i]);
+  EXPECT_DOUBLE_EQ(
+      r.test_map,
+      evaluateRetrieval(combineAttributeMatrices(per, r.weights).subset(r.split.test), testLabels)
+          .map);
+  // Deterministic.
+  EXPECT_EQ(fitWeights(per, s.labels).weights.w, r.weights.w);
+}
+
+TEST(WeightFitting, SplitIsStratifiedDisjointAndSeeded) {
+  std::vector<std::string> labels;
+  for (int i = 0; i < 20; ++i) labels.push_back(i < 12 ? "a" : (i < 19 ? "b" : "c"));
+  labels.push_back("");
+  const TrainTestSplit s = splitByClass(labels, 0.5, 4);
+  // a: 6 of 12, b: round(3.5) = 4 of 7, c (one item): training; "" nowhere.
+  EXPECT_EQ(s.train.size(), 6u + 4u + 1u);
+  EXPECT_EQ(s.test.size(), 6u + 3u);
+  std::set<std::size_t> all(s.train.begin(), s.train.end());
+  for (std::size_t i : s.test) EXPECT_TRUE(all.insert(i).second) << i << " in both";
+  EXPECT_EQ(all.size(), 20u);
+  EXPECT_FALSE(all.count(20));
+  EXPECT_TRUE(std::is_sorted(s.train.begin(), s.train.end()));
+  EXPECT_EQ(splitByClass(labels, 0.5, 4).train, s.train);
+  EXPECT_NE(splitByClass(labels, 0.5, 5).train, s.train);
+  // A class of two keeps one item on each side even at extreme fractions.
+  const std::vector<std::string> two{"x", "x"};
+  EXPECT_EQ(splitByClass(two, 0.95, 1).test.size(), 1u);
+  EXPECT_EQ(splitByClass(two, 0.05, 1).train.size(), 1u);
+  EXPECT_THROW(splitByClass(labels, 1.0, 1), ConfigError);
+}
+
+TEST(WeightFitting, BadInputIsAnError) {
+  const Synthetic s = synthetic();
+  const auto per = attributeDistanceMatrices(s.sigs);
+  WeightFitOptions o;
+  o.factors = {1.0};
+  EXPECT_THROW(fitWeights(per, s.labels, o), ConfigError);
+  o = {};
+  std::vector<std::string> unique;
+  for (std::size_t i = 0; i < s.labels.size(); ++i) unique.push_back(std::to_string(i) + "u");
+  EXPECT_THROW(fitWeights(per, unique, o), DataError);
+}
+
+TEST(WeightsFile, RoundTripsAndRejectsBadFiles) {
+  const std::filesystem::path dir = std::filesystem::path(IL_TEST_OUTPUT_DIR) / "weights_file";
+  AttributeWeights w;
+  w.w = {0.1, 0.2, 0.30000000000000004, 4.0, 0.0, 1.0 / 3};
+  writeWeightsFile(dir / "w.json", w);
+  EXPECT_EQ(readWeightsFile(dir / "w.json").w, w.w);
+  writeTextAtomically(dir / "missing.json",
+                      R"({"format": "il-attribute-weights", "version": 1, "weights": )"
+                      R"({"dilatation": 1}})");
+  try {
+    readWeightsFile(dir / "missing.json");
+    FAIL();
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("/weights/tensor_magnitude is required"),
+              std::string::npos)
+        << e.what();
+  }
+  writeTextAtomically(dir / "unknown.json",
+                      R"({"format": "il-attribute-weights", "version": 1, "weights": {}, "x": 1})");
+  EXPECT_THROW(readWeightsFile(dir / "unknown.json"), IoError);
+  EXPECT_THROW(readWeightsFile(dir / "absent.json"), IoError);
+  EXPECT_EQ(parseWeightSpec("vorticity=3", "--weights", w).w[3], 3.0);
+  EXPECT_EQ(parseWeightSpec("vorticity=3", "--weights", w).w[0], 0.1);
+  EXPECT_THROW(parseWeightSpec("vorticity=-1", "--weights"), ConfigError);
+  EXPECT_THROW(parseWeightSpec("swirl=1", "--weights"), ConfigError);
+}
+
+}  // namespace
+}  // namespace il::landscape
