@@ -2,47 +2,18 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <sstream>
 #include <string>
 
 #include "apps/command.h"
 #include "core/error.h"
 #include "landscape/signature.h"
 #include "landscape/signature_io.h"
+#include "landscape/weight_fitting.h"
 #include "scenes/runner.h"
 #include "scenes/scene.h"
 
 namespace il::apps {
 namespace {
-
-/// Parses "dilatation=2,orientation=1.5" into weights (unnamed attributes keep defaults).
-landscape::AttributeWeights parseWeights(const std::string& text) {
-  landscape::AttributeWeights w;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    const auto eq = item.find('=');
-    if (eq == std::string::npos) {
-      throw ConfigError("--weights: '" + item + "' is not name=value");
-    }
-    landscape::Attribute a;
-    try {
-      a = landscape::attributeFromName(item.substr(0, eq));
-    } catch (const ConfigError& e) {
-      throw ConfigError(std::string("--weights: ") + e.what());
-    }
-    try {
-      std::size_t used = 0;
-      const std::string value = item.substr(eq + 1);
-      w.w[static_cast<int>(a)] = std::stod(value, &used);
-      if (used != value.size()) throw std::invalid_argument(value);
-    } catch (const std::logic_error&) {
-      throw ConfigError("--weights: '" + item + "' has no valid number");
-    }
-  }
-  w.validate("--weights");
-  return w;
-}
 
 void printInfo(const landscape::Signature& sig, const std::string& path) {
   std::cout << path << "\n"
@@ -102,7 +73,7 @@ void runScene(const RunArgs& args, const CommonOptions& common) {
 }
 
 struct CompareArgs {
-  std::string a, b, weights;
+  std::string a, b, weights, weights_file;
   int span = -1;
   bool detail = false;
 };
@@ -110,7 +81,10 @@ struct CompareArgs {
 void compareSignatures(const CompareArgs& args) {
   const auto a = landscape::readSignature(args.a);
   const auto b = landscape::readSignature(args.b);
-  const auto w = args.weights.empty() ? landscape::AttributeWeights{} : parseWeights(args.weights);
+  landscape::AttributeWeights w;
+  if (!args.weights_file.empty()) w = landscape::readWeightsFile(args.weights_file);
+  // --weights overrides single attributes of the defaults or of the file's weights.
+  if (!args.weights.empty()) w = landscape::parseWeightSpec(args.weights, "--weights", w);
   const double d = landscape::distance(a, b, w, args.span);
   std::printf("%.9g\n", d);
   if (!args.detail) return;
@@ -142,6 +116,8 @@ void registerRunCommands(CommandSet& commands) {
   compare->add_option("b", cmp->b, "Second signature")->required();
   compare->add_option("--weights", cmp->weights,
                       "Attribute weights, e.g. dilatation=2,orientation=2 (others keep defaults)");
+  compare->add_option("--weights-file", cmp->weights_file,
+                      "weights.json written by `landscape retrieve --fit-weights`");
   compare->add_option("--span", cmp->span,
                       "Compare time-span prefix k (0-based) instead of the full capture");
   compare->add_flag("--detail", cmp->detail, "Also print each attribute's Bhattacharyya distance");

@@ -52,5 +52,8 @@ ProgressFn makeProgressPrinter(bool quiet);
 
 // Registration functions, one per cmd_*.cpp.
 void registerRunCommands(CommandSet& commands);
+void registerDatasetCommands(CommandSet& commands);
+void registerAnalysisCommands(CommandSet& commands);
+void registerSaliencyCommands(CommandSet& commands);
 
 }  // namespace il::apps

@@ -16,6 +16,9 @@ int main(int argc, char** argv) {
   il::apps::CommonOptions common;
   il::apps::CommandSet commands(app, common);
   il::apps::registerRunCommands(commands);
+  il::apps::registerDatasetCommands(commands);
+  il::apps::registerAnalysisCommands(commands);
+  il::apps::registerSaliencyCommands(commands);
 
   CLI11_PARSE(app, argc, argv);
 

@@ -14,6 +14,7 @@
 #include "drivers/composite_driver.h"
 #include "drivers/replay_driver.h"
 #include "drivers/rigid_driver.h"
+#include "drivers/skinned_driver.h"
 #include "drivers/sph_driver.h"
 #include "landscape/field_export.h"
 #include "landscape/signature_io.h"
@@ -73,6 +74,22 @@ std::unique_ptr<drivers::MotionDriver> makeDriver(const Scene& scene, std::size_
     auto driver = makeSphDriver(scene, index, seed, framesDir);
     if (fluids) fluids->push_back(static_cast<const drivers::SphDriver*>(driver.get()));
     return driver;
+  }
+  if (spec.type == "skinned") {
+    const std::string path = "/drivers/" + std::to_string(index);
+    const std::string where = scene.source.string() + ": " + path;
+    drivers::SkinnedDriverSettings settings = skinnedDriverSettings(spec);
+    settings.seed = Rng::mix(seed, 100 + index);
+    // Rigs are placed from the object; files need no object, so skip loading it for them.
+    const TriangleMesh object = spec.skinned.rig.empty() ? TriangleMesh{} : scene.object.load();
+    drivers::SkinnedModel model = skinnedModel(spec, object, where);
+    try {
+      return std::make_unique<drivers::SkinnedMeshDriver>(std::move(model), settings, path);
+    } catch (const ConfigError& e) {
+      throw ConfigError(scene.source.string() + ": " + e.what());
+    } catch (const DataError& e) {
+      throw DataError(where + ": " + e.what());
+    }
   }
   if (spec.type == "rigid") {
     drivers::RigidDriverSettings settings;
@@ -207,8 +224,10 @@ RunResult runScene(const Scene& scene, const RunOptions& options) {
   report(options.progress, "sensors", 0.0);
   const TriangleMesh object = scene.object.load();
   const landscape::InteractionSpace space = makeSpace(scene, object);
-  const landscape::SensorField field =
-      landscape::SensorField::build(object, space, scene.sensors, Rng::mix(seed, 1));
+  // Shared so that keep_fields can hand the sensors to the caller without a copy.
+  const auto fieldPtr = std::make_shared<const landscape::SensorField>(
+      landscape::SensorField::build(object, space, scene.sensors, Rng::mix(seed, 1)));
+  const landscape::SensorField& field = *fieldPtr;
   const SurfaceQuery surface(object);
   report(options.progress, "sensors", 1.0);
   result.timings.sensors = secondsSince(start);
@@ -227,7 +246,8 @@ RunResult runScene(const Scene& scene, const RunOptions& options) {
   start = Clock::now();
   const bool visuals = options.write_visuals && !options.output_dir.empty();
   landscape::EncodeResult encoded = landscape::encode(
-      recorder, surface, scene.encoder, visuals && scene.output.fields_vdb, options.progress);
+      recorder, surface, scene.encoder, (visuals && scene.output.fields_vdb) || options.keep_fields,
+      options.progress);
   landscape::Signature& sig = encoded.signature;
   sig.scene_name = scene.name;
   sig.scene_hash = scene.hash;
@@ -272,6 +292,11 @@ RunResult runScene(const Scene& scene, const RunOptions& options) {
                                   {"write", result.timings.write}}}};
     writeTextAtomically(dir / "run.json", run.dump(2) + "\n");
     report(options.progress, "write", 1.0);
+  }
+  if (options.keep_fields) {
+    result.fields = std::move(encoded.fields);
+    result.sensor_field = fieldPtr;
+    result.object = object;
   }
   result.signature = std::move(sig);
   return result;

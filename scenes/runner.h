@@ -20,6 +20,9 @@ struct RunOptions {
   std::filesystem::path output_dir;   ///< empty: write nothing
   std::optional<std::uint64_t> seed;  ///< overrides the scene's seed
   bool write_visuals = true;          ///< VTK / VDB files as the scene's `output` says
+  /// Also return the full-capture cell fields, the sensors and the placed object in
+  /// RunResult (saliency, correspondence).
+  bool keep_fields = false;
   ProgressFn progress;
 };
 
@@ -33,6 +36,11 @@ struct RunResult {
   std::size_t samples = 0;
   std::size_t recorder_bytes = 0;
   RunTimings timings;
+  /// Filled only with RunOptions::keep_fields: per active sensor, its full-capture cells
+  /// (landscape::EncodeResult::fields), the sensors they index and the placed object mesh.
+  std::vector<landscape::SensorCellData> fields;
+  std::shared_ptr<const landscape::SensorField> sensor_field;
+  TriangleMesh object;
 };
 
 /// Builds the scene's drivers (a CompositeDriver when there are several), seeded from `seed`.

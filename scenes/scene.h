@@ -15,6 +15,8 @@
 #include <vector>
 
 #include "core/mesh.h"
+#include "drivers/procedural_rig.h"
+#include "drivers/skinned_driver.h"
 #include "drivers/sph_driver.h"
 #include "landscape/encoder.h"
 #include "landscape/recorder.h"
@@ -64,14 +66,38 @@ struct SphBoundarySpec {
   bool container = false;  ///< the fluid is inside this closed mesh (a tank)
 };
 
+/// @brief A "skinned" driver: a procedural rig performing an action, or an animation file
+/// (DriverSpec::file) loaded with drivers::loadSkinnedModel. See docs/scene_format.md.
+struct SkinnedSpec {
+  std::string rig;     ///< "humanoid" or "hand"; empty when the driver names a file
+  std::string action;  ///< sit_down, lie_down, walk (humanoid); side_grasp, top_grasp (hand)
+  /// Derive the action's placement from the scene object (JSON `seat_from_object`,
+  /// `surface_from_object`, `path_from_object` or `target_from_object`, by action).
+  bool from_object = false;
+  /// sit_down with seat_from_object: facing_deg was given, so no backrest is looked for.
+  bool facing_given = false;
+  drivers::SitDownAction sit_down;  ///< its speed_factor stays 1: the driver's applies
+  drivers::LieDownAction lie_down;
+  drivers::WalkAction walk;
+  drivers::GraspAction grasp;
+  std::string clip;            ///< file: clip name; empty: clip_index
+  std::size_t clip_index = 0;  ///< file: clip index when no name is given
+  std::string units = "m";     ///< file: unit of its coordinates
+  TransformSpec transform;     ///< placement (world from model), after the unit scale
+  double speed_factor = 1.0;   ///< animation time = start + speed_factor * driver time
+  std::optional<double> start_seconds, end_seconds;  ///< played range (animation time)
+  bool loop = false;
+  bool bilateral = true;  ///< bilateral farthest point sampling of the motion particles
+};
+
 /// One motion driver. `type` selects which fields apply.
 struct DriverSpec {
-  std::string type;  ///< "rigid", "replay" or "sph"
+  std::string type;  ///< "rigid", "replay", "sph" or "skinned"
   // rigid
   MeshSpec shape;  ///< the moving mesh (JSON: mesh, units, transform at the driver level)
   std::size_t particle_count = 2000;
   std::vector<KeyframeSpec> keyframes;
-  // replay
+  // replay, skinned (the animation file)
   std::filesystem::path file;
   double time_offset_seconds = 0.0;
   // sph: solver, fluid, emitters, sinks, tunnel and stirrer keyframes (keys = field names);
@@ -80,7 +106,20 @@ struct DriverSpec {
   std::vector<SphBoundarySpec> boundaries;
   bool object_is_boundary = true;  ///< the observed object is a solid wall of the fluid
   std::optional<MeshSpec> stirrer;
+  // skinned (particle_count above applies too)
+  SkinnedSpec skinned;
 };
+
+/// @brief Settings of a "skinned" driver (seed left at its default: the runner derives it).
+drivers::SkinnedDriverSettings skinnedDriverSettings(const DriverSpec& spec);
+
+/// @brief The character of a "skinned" driver: the rig with its action's clip, placed from
+/// `object` (the scene object, world frame) where the spec says so, or the loaded file.
+/// @param where file name and JSON path for messages, e.g. "scene.json: /drivers/1".
+/// @throw ConfigError / DataError / IoError naming `where` (bad derived values, a surface
+///        the object lacks, an unreadable file).
+drivers::SkinnedModel skinnedModel(const DriverSpec& spec, const TriangleMesh& object,
+                                   const std::string& where);
 
 /// Where sensors observe: object bounds plus margin, or an explicit box.
 struct InteractionSpaceSpec {

@@ -1,0 +1,434 @@
+// `landscape retrieve`, `embed` and `predict`: the analysis of a dataset folder
+// (docs/dataset_format.md; what they write is in docs/analysis.md).
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/command.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/hash.h"
+#include "core/mesh_io.h"
+#include "landscape/analysis_plots.h"
+#include "landscape/distance_matrix.h"
+#include "landscape/embedding.h"
+#include "landscape/prediction.h"
+#include "landscape/retrieval.h"
+#include "landscape/shape_distribution.h"
+#include "landscape/signature_io.h"
+#include "landscape/weight_fitting.h"
+
+namespace il::apps {
+namespace {
+
+namespace fs = std::filesystem;
+using landscape::DistanceMatrix;
+
+/// The done items of a dataset, in index order.
+struct Dataset {
+  fs::path dir;
+  std::vector<std::string> items, labels;
+  std::vector<fs::path> signatures, meshes;
+  std::size_t failed = 0;
+};
+
+/// Reads DS/index.jsonl. Keys the analysis does not use are ignored, so the index may grow
+/// new keys without breaking these commands.
+Dataset readDataset(const fs::path& dir) {
+  Dataset ds;
+  ds.dir = dir;
+  const fs::path indexPath = dir / "index.jsonl";
+  std::ifstream in(indexPath);
+  if (!in) throw IoError(indexPath.string() + ": cannot open (is " + dir.string() + " a dataset?)");
+  std::map<std::string, std::size_t> seen;
+  std::string line;
+  for (std::size_t number = 1; std::getline(in, line); ++number) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::string where = indexPath.string() + ":" + std::to_string(number);
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(line);
+    } catch (const nlohmann::json::parse_error& e) {
+      throw IoError(where + ": not valid JSON (" + e.what() + ")");
+    }
+    if (!j.is_object()) throw IoError(where + ": must be a JSON object");
+    auto text = [&](const char* key) {
+      if (!j.contains(key)) throw IoError(where + ": /" + key + " is required");
+      if (!j[key].is_string()) throw IoError(where + ": /" + key + " must be a string");
+      return j[key].get<std::string>();
+    };
+    const std::string status = text("status");
+    const std::string item = text("item");
+    if (status == "failed") {
+      ++ds.failed;
+      continue;
+    }
+    if (status != "done") {
+      throw IoError(where + ": /status must be \"done\" or \"failed\", got \"" + status + "\"");
+    }
+    if (item.empty()) throw IoError(where + ": /item must not be empty");
+    if (auto [it, fresh] = seen.emplace(item, number); !fresh) {
+      throw IoError(where + ": /item \"" + item + "\" repeats line " + std::to_string(it->second));
+    }
+    ds.items.push_back(item);
+    ds.labels.push_back(text("label"));
+    ds.signatures.push_back(dir / text("signature"));
+    const std::string mesh = j.contains("mesh") ? text("mesh") : std::string();
+    ds.meshes.push_back(mesh.empty() ? fs::path() : dir / mesh);
+  }
+  if (ds.items.empty()) throw DataError(indexPath.string() + ": no item has status \"done\"");
+  return ds;
+}
+
+std::vector<landscape::Signature> readSignatures(const Dataset& ds) {
+  std::vector<landscape::Signature> sigs;
+  sigs.reserve(ds.items.size());
+  for (const auto& p : ds.signatures) sigs.push_back(landscape::readSignature(p));
+  return sigs;
+}
+
+landscape::D2Options d2Options(const CommonOptions& common) {
+  landscape::D2Options o;
+  if (common.seed) o.seed = *common.seed;
+  return o;
+}
+
+/// D2 of each item's object.ply, cached in OUT/d2_cache/<item>.d2.json; a cache entry is
+/// reused only when the mesh bytes (hash) and every D2 option match.
+std::vector<landscape::ShapeDistribution> readD2(const Dataset& ds, const fs::path& out,
+                                                 const landscape::D2Options& options) {
+  std::vector<landscape::ShapeDistribution> d2;
+  for (std::size_t i = 0; i < ds.items.size(); ++i) {
+    if (ds.meshes[i].empty()) {
+      throw IoError((ds.dir / "index.jsonl").string() + ": item \"" + ds.items[i] +
+                    "\" has no /mesh (needed by --descriptor d2)");
+    }
+    const std::string hash = Hasher().updateFile(ds.meshes[i]).hex();
+    const fs::path cache = out / "d2_cache" / (ds.items[i] + ".d2.json");
+    if (fs::exists(cache)) {
+      std::string stored;
+      try {
+        auto c = landscape::shapeDistributionFromJson(readFile(cache), cache.string(), &stored);
+        if (stored == hash && c.options.pairs == options.pairs && c.options.bins == options.bins &&
+            c.options.normalization == options.normalization && c.options.range == options.range &&
+            c.options.seed == options.seed) {
+          d2.push_back(std::move(c));
+          continue;
+        }
+      } catch (const IoError&) {
+        // A damaged cache entry is recomputed, not an error: it is ours, not the user's.
+      }
+    }
+    d2.push_back(landscape::computeD2(loadMesh(ds.meshes[i]), options));
+    writeTextAtomically(cache, landscape::shapeDistributionToJson(d2.back(), hash));
+  }
+  return d2;
+}
+
+std::string csvField(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+std::string num(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+/// Options shared by the three commands.
+struct AnalysisArgs {
+  std::string dataset, output, weights, weights_file, descriptor = "signature";
+  // retrieve
+  std::string query;
+  std::size_t k = 5;
+  bool fit = false;
+  double train_fraction = 0.5;
+  // predict
+  int neighbours = 1;
+};
+
+fs::path outputDir(const AnalysisArgs& a) {
+  return a.output.empty() ? fs::path(a.dataset) / "analysis" : fs::path(a.output);
+}
+
+landscape::AttributeWeights resolveWeights(const AnalysisArgs& a) {
+  landscape::AttributeWeights w;
+  if (!a.weights_file.empty()) w = landscape::readWeightsFile(a.weights_file);
+  if (!a.weights.empty()) w = landscape::parseWeightSpec(a.weights, "--weights", w);
+  return w;
+}
+
+bool useD2(const AnalysisArgs& a) {
+  if (a.descriptor == "signature") return false;
+  if (a.descriptor != "d2") {
+    throw ConfigError("--descriptor must be signature or d2, got '" + a.descriptor + "'");
+  }
+  if (!a.weights.empty() || !a.weights_file.empty()) {
+    throw ConfigError("--weights and --weights-file apply to signatures, not to --descriptor d2");
+  }
+  return true;
+}
+
+/// The distance matrix of the chosen descriptor over the dataset's items.
+DistanceMatrix datasetDistances(const Dataset& ds, const AnalysisArgs& a,
+                                const CommonOptions& common) {
+  if (useD2(a)) {
+    const auto d2 = readD2(ds, outputDir(a), d2Options(common));
+    return landscape::pairwiseDistances(d2.size(), [&](std::size_t i, std::size_t j) {
+      return landscape::d2Distance(d2[i], d2[j]);
+    });
+  }
+  const auto sigs = readSignatures(ds);
+  return landscape::signatureDistanceMatrix(sigs, resolveWeights(a), -1, ds.items);
+}
+
+void printQuery(const Dataset& ds, const AnalysisArgs& a, const CommonOptions& common) {
+  const auto found = std::find(ds.items.begin(), ds.items.end(), a.query);
+  const std::size_t self =
+      found == ds.items.end() ? static_cast<std::size_t>(-1) : found - ds.items.begin();
+  if (self == static_cast<std::size_t>(-1) && !fs::exists(a.query)) {
+    throw ConfigError("--query: '" + a.query + "' is neither an item of " + ds.dir.string() +
+                      " nor a file");
+  }
+  std::vector<double> d(ds.items.size());
+  if (useD2(a)) {
+    const auto d2 = readD2(ds, outputDir(a), d2Options(common));
+    const auto q = self != static_cast<std::size_t>(-1)
+                       ? d2[self]
+                       : landscape::computeD2(loadMesh(a.query), d2Options(common));
+    for (std::size_t j = 0; j < d.size(); ++j) d[j] = landscape::d2Distance(q, d2[j]);
+  } else {
+    const auto sigs = readSignatures(ds);
+    const auto w = resolveWeights(a);
+    const auto q =
+        self != static_cast<std::size_t>(-1) ? sigs[self] : landscape::readSignature(a.query);
+    for (std::size_t j = 0; j < d.size(); ++j) {
+      try {
+        d[j] = landscape::distance(q, sigs[j], w);
+      } catch (const IncompatibleError& e) {
+        throw IncompatibleError("--query '" + a.query + "' vs item '" + ds.items[j] +
+                                "': " + e.what());
+      }
+    }
+  }
+  std::printf("rank  distance     label  item\n");
+  std::size_t rank = 0;
+  for (const auto& nb : landscape::nearestNeighbours(d, a.k, self)) {
+    std::printf("%4zu  %.9f  %s  %s\n", ++rank, nb.distance, ds.labels[nb.index].c_str(),
+                ds.items[nb.index].c_str());
+  }
+}
+
+void fitWeights(const Dataset& ds, const AnalysisArgs& a, const CommonOptions& common) {
+  if (useD2(a)) throw ConfigError("--fit-weights applies to signatures, not to --descriptor d2");
+  const auto sigs = readSignatures(ds);
+  landscape::WeightFitOptions o;
+  o.train_fraction = a.train_fraction;
+  o.seed = common.seed.value_or(1);
+  o.initial = resolveWeights(a);
+  o.validate("--fit-weights");
+  const auto perAttribute = landscape::attributeDistanceMatrices(sigs, -1, ds.items);
+  const auto r = landscape::fitWeights(perAttribute, ds.labels, o);
+  const fs::path file = outputDir(a) / "weights.json";
+  landscape::writeWeightsFile(file, r.weights, &r);
+  std::printf("split (seed %llu): %zu training, %zu held-out items\n",
+              static_cast<unsigned long long>(o.seed), r.split.train.size(), r.split.test.size());
+  std::printf("mAP            initial   fitted\n");
+  std::printf("  training     %.4f    %.4f\n", r.train_map_initial, r.train_map);
+  std::printf("  held-out     %.4f    %.4f\n", r.test_map_initial, r.test_map);
+  std::printf("weights (sum %d):", landscape::kAttributeCount);
+  for (int i = 0; i < landscape::kAttributeCount; ++i) {
+    std::printf(" %s=%.4g", std::string(landscape::attributeName(landscape::Attribute(i))).c_str(),
+                r.weights.w[i]);
+  }
+  std::printf("\nwrote %s\n", file.string().c_str());
+}
+
+std::vector<landscape::PrCurve> prCurves(const landscape::RetrievalEvaluation& r) {
+  std::vector<landscape::PrCurve> curves;
+  for (const auto& c : r.classes) {
+    if (c.queries) curves.push_back({c.label, r.recall_levels, c.precision_at});
+  }
+  curves.push_back({"all (mAP " + num(r.map) + ")", r.recall_levels, r.precision_at});
+  return curves;
+}
+
+void retrieve(const AnalysisArgs& a, const CommonOptions& common) {
+  if (!a.query.empty() && a.fit) throw ConfigError("--query and --fit-weights exclude each other");
+  const Dataset ds = readDataset(a.dataset);
+  if (!a.query.empty()) return printQuery(ds, a, common);
+  if (a.fit) return fitWeights(ds, a, common);
+  const fs::path out = outputDir(a);
+  const DistanceMatrix d = datasetDistances(ds, a, common);
+  const auto r = landscape::evaluateRetrieval(d, ds.labels);
+  std::ostringstream pr, map;
+  pr << "class,recall,precision\n";
+  auto curveRows = [&](const std::string& name, const std::vector<double>& p) {
+    for (std::size_t l = 0; l < p.size(); ++l) {
+      pr << csvField(name) << "," << num(r.recall_levels[l]) << "," << num(p[l]) << "\n";
+    }
+  };
+  for (const auto& c : r.classes) {
+    if (c.queries) curveRows(c.label, c.precision_at);
+  }
+  curveRows("all", r.precision_at);
+  map << "scope,name,label,average_precision\n";
+  for (std::size_t i = 0; i < ds.items.size(); ++i) {
+    map << "item," << csvField(ds.items[i]) << "," << csvField(ds.labels[i]) << ","
+        << num(r.average_precision[i]) << "\n";
+  }
+  for (const auto& c : r.classes) {
+    map << "class," << csvField(c.label) << "," << csvField(c.label) << "," << num(c.map) << "\n";
+  }
+  map << "all,all,," << num(r.map) << "\n";
+  writeTextAtomically(out / "pr_curve.csv", pr.str());
+  writeTextAtomically(out / "map.csv", map.str());
+  const auto curves = prCurves(r);
+  landscape::writePrCurvesSvg(out / "pr_curve.svg", curves,
+                              "retrieval (" + a.descriptor + "): " + ds.dir.filename().string());
+  std::printf("%zu items, %zu classes, descriptor %s\n", ds.items.size(), r.classes.size(),
+              a.descriptor.c_str());
+  for (const auto& c : r.classes) {
+    std::printf("  %-20s mAP %s  (%zu items)\n", c.label.c_str(),
+                c.queries ? num(c.map).c_str() : "n/a (single item)", c.items);
+  }
+  std::printf("  %-20s mAP %s\nwrote %s\n", "overall", num(r.map).c_str(), out.string().c_str());
+}
+
+void embed(const AnalysisArgs& a, const CommonOptions& common) {
+  const Dataset ds = readDataset(a.dataset);
+  const fs::path out = outputDir(a);
+  const DistanceMatrix d = datasetDistances(ds, a, common);
+  const auto e = landscape::classicalMds(d, 2);
+  const auto ratios = landscape::classDistanceRatios(d, ds.labels);
+  std::ostringstream emb, dist, ratio, eig;
+  emb << "item,label,x,y\n";
+  dist << "item";
+  for (const auto& item : ds.items) dist << "," << csvField(item);
+  dist << "\n";
+  for (std::size_t i = 0; i < ds.items.size(); ++i) {
+    emb << csvField(ds.items[i]) << "," << csvField(ds.labels[i]) << "," << num(e.coordinates(i, 0))
+        << "," << num(e.coordinates(i, 1)) << "\n";
+    dist << csvField(ds.items[i]);
+    for (std::size_t j = 0; j < ds.items.size(); ++j) dist << "," << num(d(i, j));
+    dist << "\n";
+  }
+  ratio << "label,items,internal_mean,external_mean,ratio\n";
+  auto ratioRow = [&](const landscape::ClassDistanceRatio& c) {
+    ratio << csvField(c.label) << "," << c.items << "," << num(c.internal_mean) << ","
+          << num(c.external_mean) << "," << num(c.ratio) << "\n";
+  };
+  for (const auto& c : ratios.classes) ratioRow(c);
+  ratioRow(ratios.overall);
+  eig << "index,eigenvalue\n";
+  for (std::size_t k = 0; k < e.eigenvalues.size(); ++k)
+    eig << k << "," << num(e.eigenvalues[k]) << "\n";
+  writeTextAtomically(out / "embedding.csv", emb.str());
+  writeTextAtomically(out / "distances.csv", dist.str());
+  writeTextAtomically(out / "class_ratio.csv", ratio.str());
+  writeTextAtomically(out / "mds_eigenvalues.csv", eig.str());
+  const std::string name = ds.dir.filename().string() + " (" + a.descriptor + ")";
+  landscape::writeEmbeddingSvg(out / "embedding.svg", e.coordinates, ds.items, ds.labels,
+                               "MDS embedding: " + name);
+  landscape::writeDistanceMatrixSvg(out / "distances.svg", d, ds.items, ds.labels,
+                                    "distances: " + name);
+  std::printf("MDS: 2 axes show %.1f %% of the eigenvalue mass (eigenvalues %.4g, %.4g)\n",
+              100.0 * e.explained, e.eigenvalues[0],
+              e.eigenvalues.size() > 1 ? e.eigenvalues[1] : 0.0);
+  std::printf("class                 internal   external   external/internal\n");
+  auto print = [](const landscape::ClassDistanceRatio& c) {
+    std::printf("  %-18s  %.6f   %.6f   %s\n", c.label.c_str(), c.internal_mean, c.external_mean,
+                num(c.ratio).c_str());
+  };
+  for (const auto& c : ratios.classes) print(c);
+  print(ratios.overall);
+  std::printf("wrote %s\n", out.string().c_str());
+}
+
+void predict(const AnalysisArgs& a, const CommonOptions& common) {
+  if (a.descriptor != "signature") {
+    throw ConfigError("predict works on signature prefixes; --descriptor must be signature");
+  }
+  const Dataset ds = readDataset(a.dataset);
+  const fs::path out = outputDir(a);
+  const auto sigs = readSignatures(ds);
+  landscape::PredictionOptions o;
+  o.weights = resolveWeights(a);
+  o.neighbours = a.neighbours;
+  o.validate("predict");
+  const auto results = landscape::evaluatePrediction(sigs, ds.labels, o, ds.items);
+  std::ostringstream csv;
+  csv << "spans";
+  for (double r : o.retrieval.recall_levels) csv << ",precision_at_recall_" << num(r);
+  csv << ",map,accuracy\n";
+  std::vector<landscape::PrCurve> curves;
+  std::printf("k spans  precision@recall0.5  mAP      %d-NN accuracy\n", o.neighbours);
+  for (const auto& r : results) {
+    csv << r.spans;
+    for (double p : r.retrieval.precision_at) csv << "," << num(p);
+    csv << "," << num(r.retrieval.map) << "," << num(r.accuracy) << "\n";
+    curves.push_back({"k = " + std::to_string(r.spans) + " of " + std::to_string(results.size()),
+                      r.retrieval.recall_levels, r.retrieval.precision_at});
+    std::printf(
+        "  %2d     %.4f               %.4f   %.4f\n", r.spans,
+        landscape::precisionAtRecall(r.retrieval.recall_levels, r.retrieval.precision_at, 0.5),
+        r.retrieval.map, r.accuracy);
+  }
+  writeTextAtomically(out / "predict.csv", csv.str());
+  landscape::writePrCurvesSvg(
+      out / "predict.svg", curves,
+      "prediction from the first k time spans: " + ds.dir.filename().string());
+  std::printf("wrote %s\n", out.string().c_str());
+}
+
+void addCommon(CLI::App* cmd, AnalysisArgs& a) {
+  cmd->add_option("dataset", a.dataset, "Dataset folder (docs/dataset_format.md)")->required();
+  cmd->add_option("-o,--output", a.output, "Output folder (default: DATASET/analysis)");
+  cmd->add_option("--weights", a.weights,
+                  "Attribute weights, e.g. dilatation=2,orientation=2 (others keep defaults, or "
+                  "those of --weights-file)");
+  cmd->add_option("--weights-file", a.weights_file, "weights.json written by --fit-weights");
+}
+
+}  // namespace
+
+void registerAnalysisCommands(CommandSet& commands) {
+  auto ra = std::make_shared<AnalysisArgs>();
+  CLI::App* r = commands.add(
+      "retrieve", "Precision-recall and mAP of a dataset, nearest items of a query, or fit weights",
+      [ra, &commands] { retrieve(*ra, commands.common()); });
+  addCommon(r, *ra);
+  r->add_option("--descriptor", ra->descriptor, "signature (default) or d2 (geometry baseline)");
+  r->add_option("--query", ra->query,
+                "An item id of the dataset, or a signature (mesh for d2) file");
+  r->add_option("-k", ra->k, "Neighbours printed by --query")->check(CLI::Range(1, 1000000));
+  r->add_flag("--fit-weights", ra->fit, "Learn attribute weights on a training split (--seed)");
+  r->add_option("--train-fraction", ra->train_fraction, "Share of each class used for training");
+
+  auto ea = std::make_shared<AnalysisArgs>();
+  CLI::App* e = commands.add("embed", "Classical MDS, distance heat map and class distance ratios",
+                             [ea, &commands] { embed(*ea, commands.common()); });
+  addCommon(e, *ea);
+  e->add_option("--descriptor", ea->descriptor, "signature (default) or d2 (geometry baseline)");
+
+  auto pa = std::make_shared<AnalysisArgs>();
+  CLI::App* p = commands.add("predict",
+                             "Leave-one-out prediction of each item's label from its first k spans",
+                             [pa, &commands] { predict(*pa, commands.common()); });
+  addCommon(p, *pa);
+  p->add_option("--neighbours", pa->neighbours, "References that vote on the label")
+      ->check(CLI::Range(1, 1000000));
+}
+
+}  // namespace il::apps

@@ -1,0 +1,204 @@
+// `landscape dataset` and `landscape dataset merge`: signature datasets over object
+// collections (docs/dataset_format.md).
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "apps/command.h"
+#include "core/error.h"
+#include "scenes/dataset.h"
+
+namespace il::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct DatasetArgs {
+  std::string spec, scene, labels, up, fit, units, field_mode, shard = "0/1";
+  std::vector<std::string> objects, variants;
+  std::string output;
+  bool timings = false;
+};
+
+std::string formatSeconds(double s) {
+  char buf[32];
+  if (s < 120) {
+    std::snprintf(buf, sizeof buf, "%.1f s", s);
+  } else if (s < 7200) {
+    std::snprintf(buf, sizeof buf, "%.1f min", s / 60);
+  } else {
+    std::snprintf(buf, sizeof buf, "%.1f h", s / 3600);
+  }
+  return buf;
+}
+
+scenes::DatasetSpec specFromArgs(const DatasetArgs& a, const CommonOptions& common) {
+  scenes::DatasetSpec spec;
+  if (!a.spec.empty()) {
+    for (const auto& [given, name] : {std::pair{!a.scene.empty(), "--scene"},
+                                      {!a.objects.empty(), "--objects"},
+                                      {!a.labels.empty(), "--labels"},
+                                      {!a.variants.empty(), "--variants"},
+                                      {!a.up.empty(), "--up"},
+                                      {!a.fit.empty(), "--fit"},
+                                      {!a.units.empty(), "--units"}}) {
+      if (given) {
+        throw ConfigError(std::string(name) + " is given by the spec file " + a.spec +
+                          " (only --shard, --seed and --field-mode override it)");
+      }
+    }
+    spec = scenes::loadDatasetSpec(a.spec);
+  } else {
+    if (a.scene.empty()) throw ConfigError("dataset: give a SPEC.json or --scene");
+    if (a.objects.empty()) throw ConfigError("dataset: --objects is required with --scene");
+    spec.template_scene = fs::absolute(scenes::resolveScenePath(a.scene));
+    for (const std::string& o : a.objects) {
+      auto expanded = scenes::expandObjects(o);
+      spec.objects.insert(spec.objects.end(), expanded.begin(), expanded.end());
+    }
+    if (!a.labels.empty()) {
+      const std::size_t unused = scenes::applyLabels(a.labels, spec.objects);
+      if (unused > 0) {
+        std::cerr << "dataset: warning: " << unused << " rows of " << a.labels
+                  << " name no object of the collection\n";
+      }
+    }
+    for (const std::string& list : a.variants) {
+      std::stringstream ss(list);
+      std::string name;
+      while (std::getline(ss, name, ',')) {
+        spec.variants.push_back(scenes::Arrangement::parse(name, "--variants"));
+      }
+    }
+    if (!a.up.empty()) spec.placement.up = scenes::upAxisFromName(a.up, "--up");
+    if (!a.fit.empty()) spec.placement.fit = scenes::fitRuleFromName(a.fit, "--fit");
+    if (!a.units.empty()) spec.placement.units = a.units;
+  }
+  if (common.seed) spec.seed = *common.seed;
+  if (!a.field_mode.empty()) {
+    try {
+      spec.field_mode = landscape::fieldModeFromName(a.field_mode);
+    } catch (const ConfigError& e) {
+      throw ConfigError(std::string("--field-mode: ") + e.what());
+    }
+  }
+  spec.validate(a.spec.empty() ? "dataset" : a.spec + ":");
+  return spec;
+}
+
+void printTimings(const scenes::DatasetSummary& summary) {
+  scenes::RunTimings sum;
+  double items = 0;
+  std::size_t ran = 0;
+  for (const auto& r : summary.records) {
+    if (r.skipped || r.status != "done") continue;
+    sum.sensors += r.timings.sensors;
+    sum.capture += r.timings.capture;
+    sum.encode += r.timings.encode;
+    sum.write += r.timings.write;
+    items += r.seconds;
+    ++ran;
+  }
+  if (ran == 0) {
+    std::cout << "timings: no item ran in this call\n";
+    return;
+  }
+  const double n = static_cast<double>(ran);
+  std::printf(
+      "timings over %zu items: %.2f objects/min; per item %.3f s = sensors %.3f s, capture "
+      "(simulation + tracking) %.3f s, encode %.3f s, write %.3f s, other %.3f s\n",
+      ran, 60.0 * n / items, items / n, sum.sensors / n, sum.capture / n, sum.encode / n,
+      sum.write / n, (items - sum.sensors - sum.capture - sum.encode - sum.write) / n);
+}
+
+void runDatasetCommand(const DatasetArgs& args, const CommonOptions& common) {
+  if (args.output.empty()) throw ConfigError("dataset: -o/--output is required");
+  const scenes::DatasetSpec spec = specFromArgs(args, common);
+  scenes::DatasetRunOptions options;
+  options.output_dir = args.output;
+  options.shard = scenes::ShardSpec::parse(args.shard, "--shard");
+  double ranSeconds = 0.0;
+  std::size_t ran = 0;
+  if (!common.quiet) {
+    options.on_item = [&](const scenes::ItemRecord& r, std::size_t done, std::size_t total) {
+      std::string eta;
+      if (!r.skipped) {
+        ranSeconds += r.seconds;
+        ++ran;
+      }
+      if (ran > 0 && done < total) {
+        eta = ", ETA " + formatSeconds(ranSeconds / static_cast<double>(ran) *
+                                       static_cast<double>(total - done));
+      }
+      std::cerr << "dataset: item " << done << "/" << total << " " << r.item << " "
+                << (r.skipped ? "done earlier" : r.status)
+                << (r.skipped ? "" : " in " + formatSeconds(r.seconds)) << eta << "\n";
+      if (r.status == "failed") std::cerr << "  reason: " << r.error << "\n";
+    };
+  }
+  const scenes::DatasetSummary summary = scenes::runDataset(spec, options);
+  std::cout << "dataset " << args.output << ": " << summary.records.size() << " items in shard "
+            << options.shard.index << "/" << options.shard.count << ": " << summary.done
+            << " done, " << summary.skipped << " done earlier, " << summary.failed << " failed ("
+            << formatSeconds(summary.seconds) << ")\n";
+  for (const auto& r : summary.records) {
+    if (r.status == "failed") std::cout << "  failed " << r.item << ": " << r.error << "\n";
+  }
+  if (args.timings) printTimings(summary);
+  if (!summary.records.empty() && summary.failed == summary.records.size()) {
+    throw RuntimeFailure("dataset: every item failed (" + std::to_string(summary.failed) + ")");
+  }
+}
+
+struct MergeArgs {
+  std::vector<std::string> shards;
+  std::string output;
+};
+
+void mergeCommand(const MergeArgs& args) {
+  std::vector<fs::path> shards(args.shards.begin(), args.shards.end());
+  const scenes::DatasetSummary s = scenes::mergeDatasets(shards, args.output);
+  std::cout << "merged " << shards.size() << " shards into " << args.output << ": "
+            << s.records.size() << " items (" << s.done << " done, " << s.failed << " failed)\n";
+}
+
+}  // namespace
+
+void registerDatasetCommands(CommandSet& commands) {
+  auto a = std::make_shared<DatasetArgs>();
+  CLI::App* ds = commands.add(
+      "dataset",
+      "Run a scene template over a collection of objects (and arrangement variants) into a "
+      "dataset folder; resumable, shardable",
+      [a, &commands] { runDatasetCommand(*a, commands.common()); });
+  ds->add_option("spec", a->spec, "Dataset spec file (template, objects, labels, variants)");
+  ds->add_option("--scene", a->scene, "Template scene file or library scene name");
+  ds->add_option("--objects", a->objects,
+                 "Objects: glob ('meshes/**/*.obj'), file, or builtin:<name>; repeatable")
+      ->allow_extra_args(false);
+  ds->add_option("--labels", a->labels, "CSV object,label (paths relative to the CSV)");
+  ds->add_option("--variants", a->variants,
+                 "Arrangement variants, comma-separated: rot_090, tilt_x_030, tilt_y_030, "
+                 "orbit_045, combined with '+'")
+      ->allow_extra_args(false);
+  ds->add_option("--up", a->up, "Up axis of the object files: x, y or z (default z)");
+  ds->add_option("--fit", a->fit, "Scale rule: largest_extent (default), height or none");
+  ds->add_option("--units", a->units, "Units of the object files: m (default), cm, mm, in, ft");
+  ds->add_option("--field-mode", a->field_mode,
+                 "Override the template's encoder mode: time_variant or normalized");
+  ds->add_option("--shard", a->shard, "Run part i of n (items with ordinal % n == i), e.g. 0/4");
+  ds->add_option("-o,--output", a->output, "Dataset folder (created; resumed when it exists)");
+  ds->add_flag("--timings", a->timings,
+               "Print objects per minute and the per-stage split of the items run");
+
+  auto m = std::make_shared<MergeArgs>();
+  CLI::App* merge =
+      commands.add(ds, "merge", "Join the shard folders of one dataset", [m] { mergeCommand(*m); });
+  merge->add_option("shards", m->shards, "Shard folders")->required();
+  merge->add_option("-o,--output", m->output, "Merged dataset folder")->required();
+}
+
+}  // namespace il::apps

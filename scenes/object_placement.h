@@ -1,0 +1,101 @@
+#pragma once
+/// @file
+/// @brief Canonical placement of a collection object into a scene template's frame, and the
+/// arrangement variants of the paper's orientation experiment (T1/T2/T3).
+///
+/// The rule (docs/dataset_format.md, "Placement"): the object file is turned so that its up
+/// axis becomes +z, scaled uniformly so that its bounding box matches the template object's
+/// by the fit rule, centred in x/y on the template object's bounding-box centre and stood on
+/// the template object's floor (its min z). A variant then turns the placed object about the
+/// centre of its placed bounding box: about the vertical axis (`rot_`), or about the world x
+/// or y axis (`tilt_x_`, `tilt_y_`), after which it is stood on the floor again; or it moves
+/// the drivers around the vertical axis through that centre (`orbit_`).
+
+#include <array>
+#include <string>
+#include <string_view>
+
+#include "core/mesh.h"
+#include "scenes/scene.h"
+
+namespace il::scenes {
+
+/// Which axis of an object file points up ("files often are y-up").
+enum class UpAxis { X, Y, Z };
+std::string_view upAxisName(UpAxis a);
+/// @throw ConfigError naming `where` and the value (valid: x, y, z).
+UpAxis upAxisFromName(std::string_view name, const std::string& where);
+
+/// How the uniform scale is chosen.
+enum class FitRule {
+  LargestExtent,  ///< largest bounding-box edge equals the template object's largest edge
+  Height,         ///< bounding-box height (z, after turning up to +z) equals the template's
+  None            ///< keep the file's size (after the unit conversion)
+};
+std::string_view fitRuleName(FitRule f);
+/// @throw ConfigError naming `where` and the value (valid: largest_extent, height, none).
+FitRule fitRuleFromName(std::string_view name, const std::string& where);
+
+/// How collection objects are put into the template's frame.
+struct PlacementSettings {
+  UpAxis up = UpAxis::Z;
+  FitRule fit = FitRule::LargestExtent;
+  /// Unit of the object files' coordinates: "m", "cm", "mm", "in", "ft" (matters for fit none).
+  std::string units = "m";
+
+  /// @throw ConfigError naming `path`/units and the value when the unit is unknown.
+  void validate(const std::string& path) const;
+};
+
+/// @brief One arrangement variant: object turned about the up axis, tilted, drivers orbited.
+///
+/// Angles are whole degrees in [0, 360). The name is `rot_DDD`, `tilt_x_DDD`, `tilt_y_DDD`,
+/// `orbit_DDD`, or several joined by '+' in that order (`rot_090+orbit_045`); all zero is the
+/// canonical arrangement, named "" (a name such as `rot_000` keeps its name but places the
+/// object canonically).
+struct Arrangement {
+  int rotate_deg = 0;  ///< object about the vertical axis (T1)
+  int tilt_x_deg = 0;  ///< object about the world x axis, after rotate (T2)
+  int tilt_y_deg = 0;  ///< object about the world y axis, after tilt_x (T2)
+  int orbit_deg = 0;   ///< every driver about the object's vertical axis (T3)
+  /// The name as given (kept so that `rot_000` stays `rot_000`); empty = canonical.
+  std::string label;
+
+  /// The variant's name: `label` when set, else the canonical name built from the angles.
+  std::string name() const;
+  /// @brief Parses a variant name ("" = canonical).
+  /// @throw ConfigError naming `where` and the name when it is not of the form above or an
+  ///        angle is outside [0, 360).
+  static Arrangement parse(std::string_view name, const std::string& where);
+  /// Builds the arrangement for one angle of a generator key ("rotate_deg", "tilt_x_deg",
+  /// "tilt_y_deg", "orbit_deg"). @throw ConfigError for another key or angle.
+  static Arrangement fromKey(std::string_view key, int degrees, const std::string& where);
+};
+
+/// @brief The transform that places `fileMesh` (as loaded, in file units) canonically into the
+/// frame of a template object with bounds `templateBounds`, then applies `arrangement`'s
+/// rotate and tilts (orbit moves the drivers, see orbitDrivers).
+/// @throw DataError when either box is empty or degenerate for the fit rule (zero extent).
+TransformSpec placementTransform(const TriangleMesh& fileMesh, const Aabb& templateBounds,
+                                 const PlacementSettings& settings, const Arrangement& arrangement);
+
+/// @brief Rotates every driver by `degrees` about the vertical axis through (`axis_x`, `axis_y`).
+///
+/// Moved: rigid keyframes (translation and rotation; the driver's own mesh transform is in
+/// its object frame and stays); sph fluid blocks and box emitters (centre turned, extents of
+/// the nearest quarter turn so the volume is kept, velocity turned), nozzles (centre and
+/// direction), sinks, kill box and box boundaries (the axis-aligned bounds of the turned box:
+/// exact at quarter turns, otherwise they contain the turned box), boundary meshes (their
+/// transform composed with the turn), the stirrer keyframes, and gravity; skinned drivers
+/// loaded from an animation file (their placement transform).
+/// @throw ConfigError naming `where`/drivers/k when a driver cannot be moved: a wind tunnel at
+///        an angle other than 0 (its inlet is fixed along +x: turn the object with rot_
+///        instead), a replay driver (its trajectories are fixed in world space), a skinned
+///        rig action (placed from the object or by its own keys), or an unknown type.
+void orbitDrivers(std::vector<DriverSpec>& drivers, int degrees, double axis_x, double axis_y,
+                  const std::string& where);
+
+/// The rotation as the scene format's x-then-y-then-z degrees (inverse of rotationFromDegrees).
+std::array<double, 3> degreesFromRotation(const Eigen::Matrix3d& rotation);
+
+}  // namespace il::scenes

@@ -1,0 +1,316 @@
+// Dataset runs: globs, labels, resume after a kill, shards and merge, failed items.
+#include "scenes/dataset.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "scenes/procedural.h"
+
+namespace il::scenes {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kDir = fs::path(IL_TEST_OUTPUT_DIR) / "dataset";
+
+void writeText(const fs::path& p, const std::string& text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p, std::ios::binary) << text;
+}
+
+void writeObj(const fs::path& p, const TriangleMesh& m) {
+  std::string s;
+  for (const Vec3f& v : m.vertices) {
+    s += "v " + std::to_string(v.x()) + " " + std::to_string(v.y()) + " " + std::to_string(v.z()) +
+         "\n";
+  }
+  for (const auto& t : m.triangles) {
+    s += "f " + std::to_string(t[0] + 1) + " " + std::to_string(t[1] + 1) + " " +
+         std::to_string(t[2] + 1) + "\n";
+  }
+  writeText(p, s);
+}
+
+/// A cheap template: a ball (300 motion particles) sweeping over a 0.5 m box for 0.5 s.
+fs::path templateScene() {
+  const fs::path p = kDir / "inputs" / "template.json";
+  writeText(p, R"({
+  "name": "dataset_test", "seed": 3,
+  "object": { "mesh": "builtin:box" },
+  "interaction_space": { "margin": 0.4 },
+  "drivers": [ { "type": "rigid", "mesh": "builtin:sphere", "particle_count": 300,
+    "keyframes": [ { "time_seconds": 0.0, "translate": [0.8, 0.1, 0.4] },
+                   { "time_seconds": 0.5, "translate": [-0.8, -0.1, 0.45], "rotate_deg": [0, 0, 90] } ] } ],
+  "capture": { "dt_seconds": 0.025, "duration_seconds": 0.5 },
+  "landscape": { "sensors": { "sample_distance": 0.08, "max_depth": 6 } }
+})");
+  return p;
+}
+
+/// Three objects (two builtins and a y-up file), each canonically and orbited: 6 items.
+DatasetSpec smallSpec() {
+  DatasetSpec spec;
+  spec.template_scene = templateScene();
+  spec.seed = 11;
+  writeObj(kDir / "inputs" / "meshes" / "tall" / "a.obj",
+           makeBox(Vec3f(0.2f, 0.9f, 0.3f), Vec3f(3.f, 0.45f, -1.f)));
+  for (const char* o : {"builtin:box", "builtin:cylinder"}) {
+    auto e = expandObjects(o);
+    spec.objects.insert(spec.objects.end(), e.begin(), e.end());
+  }
+  auto files = expandObjects("meshes/**/*.obj", kDir / "inputs");
+  spec.objects.insert(spec.objects.end(), files.begin(), files.end());
+  spec.placement.up = UpAxis::Y;  // builtins are symmetric enough; the file is y-up
+  spec.variants = {Arrangement::parse("", "t"), Arrangement::parse("orbit_090", "t")};
+  return spec;
+}
+
+DatasetSummary run(const DatasetSpec& spec, const fs::path& dir, ShardSpec shard = {},
+                   std::function<void(const ItemRecord&, std::size_t, std::size_t)> hook = {}) {
+  DatasetRunOptions o;
+  o.output_dir = dir;
+  o.shard = shard;
+  o.on_item = std::move(hook);
+  return runDataset(spec, o);
+}
+
+/// The uninterrupted, unsharded reference run (computed once).
+const fs::path& referenceRun() {
+  static const fs::path dir = [] {
+    const fs::path d = kDir / "reference";
+    fs::remove_all(d);
+    const DatasetSummary s = run(smallSpec(), d);
+    EXPECT_EQ(s.done, 6u);
+    return d;
+  }();
+  return dir;
+}
+
+void expectSameDataset(const fs::path& a, const fs::path& b) {
+  EXPECT_EQ(readFile(a / "index.jsonl"), readFile(b / "index.jsonl"));
+  EXPECT_EQ(readFile(a / "dataset.json"), readFile(b / "dataset.json"));
+  std::size_t items = 0;
+  for (const auto& e : fs::directory_iterator(a / "items")) {
+    const fs::path other = b / "items" / e.path().filename();
+    for (const char* f : {"signature.sig", "signature.sig.json", "object.ply", "item.json"}) {
+      ASSERT_TRUE(fs::exists(other / f)) << other / f;
+      EXPECT_EQ(readFile(e.path() / f), readFile(other / f)) << e.path().filename() << "/" << f;
+    }
+    ++items;
+  }
+  EXPECT_EQ(items, 6u);
+}
+
+TEST(DatasetGlob, RecursiveAndSingleLevelMatchesAreSorted) {
+  const fs::path root = kDir / "glob";
+  fs::remove_all(root);
+  for (const char* f : {"t/a.obj", "t/x/b.obj", "t/x/y/c.obj", "t/x/y/d.txt", "t/.hidden/e.obj",
+                        "t/z/B.obj", "t/x/.f.obj"}) {
+    writeText(root / f, "");
+  }
+  EXPECT_EQ(globFiles("t/**/*.obj", root),
+            (std::vector<std::string>{"t/a.obj", "t/x/b.obj", "t/x/y/c.obj", "t/z/B.obj"}));
+  EXPECT_EQ(globFiles("t/*/*.obj", root), (std::vector<std::string>{"t/x/b.obj", "t/z/B.obj"}));
+  EXPECT_EQ(globFiles("t/x/?.obj", root), (std::vector<std::string>{"t/x/b.obj"}));
+  EXPECT_EQ(globFiles("t/**/y/*", root), (std::vector<std::string>{"t/x/y/c.obj", "t/x/y/d.txt"}));
+  EXPECT_EQ(globFiles("t/**", root).size(), 5u);
+  const auto abs = globFiles((root / "t/*.obj").string());
+  ASSERT_EQ(abs.size(), 1u);
+  EXPECT_EQ(fs::path(abs[0]), root / "t/a.obj");
+  EXPECT_THROW(expandObjects("t/**/*.stl", root), ConfigError);
+  // Default labels: the parent folder.
+  const auto objects = expandObjects("t/**/*.obj", root);
+  EXPECT_EQ(objects[1].label, "x");
+  EXPECT_EQ(expandObjects("builtin:cup_handle?seed=3")[0].label, "cup_handle");
+}
+
+TEST(DatasetLabels, CsvAppliesAndMalformedFilesNameTheLine) {
+  const fs::path root = kDir / "labels";
+  fs::remove_all(root);
+  writeText(root / "m" / "a.obj", "");
+  writeText(root / "m" / "b, c.obj", "");
+  auto objects = expandObjects("m/*.obj", root);
+  auto more = expandObjects("builtin:box");
+  objects.insert(objects.end(), more.begin(), more.end());
+  writeText(root / "labels.csv",
+            "Object,Label\n# comment\nm/a.obj,holder\r\n\"m/b, c.obj\",shedder\nbuiltin:box,solid\n"
+            "m/none.obj,x\n");
+  EXPECT_EQ(applyLabels(root / "labels.csv", objects), 1u);  // m/none.obj names no object
+  EXPECT_EQ(objects[0].label, "holder");
+  EXPECT_EQ(objects[1].label, "shedder");
+  EXPECT_EQ(objects[2].label, "solid");
+
+  const auto expectError = [&](const std::string& text, const std::string& needle) {
+    writeText(root / "bad.csv", text);
+    try {
+      applyLabels(root / "bad.csv", objects);
+      ADD_FAILURE() << "no error for " << text;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  expectError("object,label\nm/a.obj,holder\nm/b.obj,x,y\n", "bad.csv:3: expected 2 fields");
+  expectError("m/a.obj\n", "bad.csv:1: expected 2 fields");
+  expectError("m/a.obj,\n", "bad.csv:1: the label");
+  expectError("\"m/a.obj,holder\n", "bad.csv:1: unterminated");
+  expectError("m/a.obj,holder\n./m/a.obj,shedder\n", "bad.csv:2:");
+  EXPECT_THROW(applyLabels(root / "missing.csv", objects), IoError);
+}
+
+TEST(Dataset, ItemsOrderIdsAndSeeds) {
+  const DatasetSpec spec = smallSpec();
+  const auto items = datasetItems(spec);
+  ASSERT_EQ(items.size(), 6u);
+  EXPECT_EQ(items[0].id, "00000_box");
+  EXPECT_EQ(items[1].id, "00001_box_orbit_090");
+  EXPECT_EQ(items[5].id, "00005_tall_a_orbit_090");
+  EXPECT_EQ(items[0].seed, items[1].seed);  // variants of one object share the seed
+  EXPECT_NE(items[0].seed, items[2].seed);
+  // The seed follows the object, not its position: reordering keeps it.
+  DatasetSpec reversed = spec;
+  std::reverse(reversed.objects.begin(), reversed.objects.end());
+  EXPECT_EQ(datasetItems(reversed)[4].seed, items[0].seed);
+}
+
+TEST(Dataset, ResumeAfterKillMatchesUninterruptedRun) {
+  const fs::path& ref = referenceRun();
+  const fs::path dir = kDir / "resumed";
+  fs::remove_all(dir);
+  const DatasetSpec spec = smallSpec();
+  struct Killed {};
+  EXPECT_THROW(run(spec, dir, {},
+                   [](const ItemRecord&, std::size_t finished, std::size_t) {
+                     if (finished == 2) throw Killed{};
+                   }),
+               Killed);
+  const auto items = datasetItems(spec);
+  // What a kill -9 can leave: the next item's half temp folder. Also a folder without
+  // item.json and one with a torn item.json (neither can come from a run; both must rerun).
+  writeText(dir / "tmp" / items[2].id / "signature.sig", "half");
+  writeText(dir / "items" / items[3].id / "signature.sig", "stale");
+  writeText(dir / "items" / items[4].id / "item.json", "{\"item\": ");
+  const DatasetSummary s = run(spec, dir);
+  EXPECT_EQ(s.skipped, 2u);
+  EXPECT_EQ(s.done, 4u);
+  EXPECT_FALSE(fs::exists(dir / "tmp"));
+  expectSameDataset(ref, dir);
+  // A third run has nothing left to do.
+  EXPECT_EQ(run(spec, dir).skipped, 6u);
+  EXPECT_EQ(readFile(ref / "index.jsonl"), readFile(dir / "index.jsonl"));
+}
+
+TEST(Dataset, MergeOfShardsEqualsUnshardedRun) {
+  const fs::path& ref = referenceRun();
+  const DatasetSpec spec = smallSpec();
+  const fs::path a = kDir / "shard_0", b = kDir / "shard_1", merged = kDir / "merged";
+  for (const auto& d : {a, b, merged}) fs::remove_all(d);
+  EXPECT_EQ(run(spec, a, {0, 2}).records.size(), 3u);
+  // Merging before every shard is there names the missing shard.
+  try {
+    mergeDatasets({a}, merged);
+    ADD_FAILURE() << "merge of one of two shards succeeded";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("1/2"), std::string::npos) << e.what();
+  }
+  // A shard killed after its first item: the merge lists what is unfinished.
+  struct Killed {};
+  EXPECT_THROW(run(spec, b, {1, 2},
+                   [](const ItemRecord&, std::size_t finished, std::size_t) {
+                     if (finished == 1) throw Killed{};
+                   }),
+               Killed);
+  try {
+    mergeDatasets({a, b}, merged);
+    ADD_FAILURE() << "merge of an unfinished shard succeeded";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("2 items not finished"), std::string::npos) << e.what();
+  }
+  run(spec, b, {1, 2});
+  EXPECT_THROW(mergeDatasets({a, a}, merged), ConfigError);  // same shard twice
+  const DatasetSummary m = mergeDatasets({b, a}, merged);
+  EXPECT_EQ(m.done, 6u);
+  expectSameDataset(ref, merged);
+  // The folder of one shard refuses another shard or another dataset.
+  EXPECT_THROW(run(spec, a, {1, 2}), ConfigError);
+  DatasetSpec other = spec;
+  other.seed = 12;
+  EXPECT_THROW(run(other, a, {0, 2}), ConfigError);
+}
+
+TEST(Dataset, MissingAndBrokenObjectsAreFailedItems) {
+  const fs::path dir = kDir / "failures";
+  fs::remove_all(dir);
+  DatasetSpec spec;
+  spec.template_scene = templateScene();
+  writeText(kDir / "inputs" / "broken" / "bad.obj", "v 0 0 0\nv 1 0 0\nf 1 2 7\n");
+  writeText(kDir / "inputs" / "broken" / "nan.obj", "v 0 0 nan\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  for (const char* o : {"builtin:box", "missing/none.obj", "broken/bad.obj", "broken/nan.obj",
+                        "builtin:no_such_family", "builtin:sphere"}) {
+    auto e = expandObjects(o, kDir / "inputs");
+    spec.objects.insert(spec.objects.end(), e.begin(), e.end());
+  }
+  const DatasetSummary s = run(spec, dir);
+  ASSERT_EQ(s.records.size(), 6u);
+  EXPECT_EQ(s.done, 2u);
+  EXPECT_EQ(s.failed, 4u);
+  EXPECT_EQ(s.records[0].status, "done");
+  EXPECT_EQ(s.records[5].status, "done");
+  for (std::size_t i = 1; i <= 4; ++i) {
+    EXPECT_EQ(s.records[i].status, "failed");
+    EXPECT_FALSE(s.records[i].error.empty());
+    EXPECT_EQ(s.records[i].error.find('\n'), std::string::npos);
+    EXPECT_FALSE(fs::exists(dir / "items" / s.records[i].item));
+  }
+  EXPECT_NE(s.records[1].error.find("none.obj"), std::string::npos) << s.records[1].error;
+  EXPECT_NE(s.records[2].error.find("bad.obj"), std::string::npos) << s.records[2].error;
+  EXPECT_NE(s.records[4].error.find("no_such_family"), std::string::npos) << s.records[4].error;
+  const std::string index = readFile(dir / "index.jsonl");
+  EXPECT_EQ(std::count(index.begin(), index.end(), '\n'), 6);
+  EXPECT_NE(index.find("\"status\":\"failed\",\"error\":"), std::string::npos);
+}
+
+TEST(Dataset, SpecFileWithGlobLabelsAndVariantGenerators) {
+  const fs::path root = kDir / "inputs";
+  smallSpec();  // writes the meshes and the template
+  writeText(root / "labels.csv", "meshes/tall/a.obj,tower\n");
+  writeText(root / "spec.json", R"({
+  "name": "spec_test", "template": "template.json", "seed": 5, "up": "y",
+  "field_mode": "normalized", "labels": "labels.csv",
+  "objects": [ "builtin:box", { "object": "builtin:cylinder", "label": "can" },
+               { "glob": "meshes/**/*.obj" } ],
+  "variants": [ "", { "rotate_deg": [90, 180], "orbit_deg": [45] }, "tilt_x_030+rot_010" ]
+})");
+  const DatasetSpec spec = loadDatasetSpec(root / "spec.json");
+  ASSERT_EQ(spec.objects.size(), 3u);
+  EXPECT_EQ(spec.objects[0].label, "box");
+  EXPECT_EQ(spec.objects[1].label, "can");
+  EXPECT_EQ(spec.objects[2].label, "tower");
+  EXPECT_EQ(spec.objects[2].object, "meshes/tall/a.obj");
+  ASSERT_EQ(spec.variants.size(), 5u);
+  EXPECT_EQ(spec.variants[1].name(), "rot_090");
+  EXPECT_EQ(spec.variants[3].name(), "orbit_045");
+  EXPECT_EQ(spec.variants[4].rotate_deg, 10);
+  EXPECT_EQ(spec.placement.up, UpAxis::Y);
+  ASSERT_TRUE(spec.field_mode);
+  EXPECT_EQ(*spec.field_mode, landscape::FieldMode::Normalized);
+  // The item scene carries the override and a hash that depends on the variant.
+  const Scene templ = loadScene(spec.template_scene);
+  const Scene a = itemScene(templ, spec, spec.objects[2], spec.variants[0]);
+  const Scene b = itemScene(templ, spec, spec.objects[2], spec.variants[1]);
+  EXPECT_EQ(a.encoder.field_mode, landscape::FieldMode::Normalized);
+  EXPECT_NE(a.hash, b.hash);
+  EXPECT_NE(a.hash, templ.hash);
+
+  writeText(root / "bad_spec.json", R"({ "template": "template.json", "objects": ["builtin:box"],
+  "variants": ["spin_010"] })");
+  EXPECT_THROW(loadDatasetSpec(root / "bad_spec.json"), ConfigError);
+  writeText(root / "bad_spec.json", R"({ "template": "template.json", "objects": ["builtin:box"],
+  "colour": 1 })");
+  EXPECT_THROW(loadDatasetSpec(root / "bad_spec.json"), ConfigError);
+}
+
+}  // namespace
+}  // namespace il::scenes

@@ -1,0 +1,217 @@
+// The "skinned" driver in scene files: parsing and its one-line errors, the library's human and
+// hand scenes, animation files, and the paper's speed experiment through the whole pipeline.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "drivers/procedural_rig.h"
+#include "drivers/skinned_driver.h"
+#include "landscape/signature.h"
+#include "scenes/runner.h"
+#include "scenes/scene.h"
+
+namespace il::scenes {
+namespace {
+
+const std::filesystem::path kDir = std::filesystem::path(IL_TEST_OUTPUT_DIR) / "skinned_scene";
+const std::string kModels = "/usr/share/assimp/models/";
+
+const char* const kLibraryScenes[] = {"sit_chair",     "sit_bench",    "sit_bed",
+                                      "lie_bed",       "walk_floor",   "grasp_cup_side",
+                                      "grasp_cup_top", "grasp_bottle", "pour_and_grasp_cup"};
+
+/// A one-driver scene around a chair with the given driver JSON.
+std::string sceneWith(const std::string& driver, const std::string& object = "builtin:chair") {
+  return R"({ "object": { "mesh": ")" + object + R"(" }, "drivers": [ )" + driver +
+         R"( ], "capture": { "duration_seconds": 1.0 },
+             "landscape": { "sensors": { "sample_distance": 0.05 } } })";
+}
+
+/// The message of the ConfigError parsing `text` throws; fails the test when none is thrown.
+std::string parseError(const std::string& text) {
+  try {
+    parseScene(text, kDir / "bad.json");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no ConfigError for " << text;
+  return {};
+}
+
+void expectOneLineWith(const std::string& message, std::initializer_list<const char*> parts) {
+  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  EXPECT_NE(message.find("bad.json: "), std::string::npos) << message;
+  for (const char* p : parts)
+    EXPECT_NE(message.find(p), std::string::npos) << p << " in " << message;
+}
+
+TEST(SkinnedScene, LibraryScenesParse) {
+  for (const char* name : kLibraryScenes) {
+    SCOPED_TRACE(name);
+    const Scene s = loadScene(resolveScenePath(name));
+    bool skinned = false;
+    for (const DriverSpec& d : s.drivers) skinned = skinned || d.type == "skinned";
+    EXPECT_TRUE(skinned);
+    EXPECT_FALSE(s.hash.empty());
+  }
+}
+
+TEST(SkinnedScene, BadRigActionKeyOrFileGiveOneLineErrorsWithThePath) {
+  expectOneLineWith(
+      parseError(sceneWith(R"({ "type": "skinned", "rig": "robot", "action": "walk" })")),
+      {"/drivers/0/rig", "'robot'", "humanoid, hand"});
+  expectOneLineWith(
+      parseError(sceneWith(R"({ "type": "skinned", "rig": "hand", "action": "sit_down" })")),
+      {"/drivers/0/action", "'sit_down'", "side_grasp, top_grasp"});
+  expectOneLineWith(parseError(sceneWith(R"({ "type": "skinned", "file": "no/such/walk.gltf" })")),
+                    {"/drivers/0/file", "missing", "walk.gltf"});
+  expectOneLineWith(parseError(sceneWith(R"({ "type": "skinned" })")), {"/drivers/0/rig", "file"});
+  expectOneLineWith(parseError(sceneWith(
+                        R"({ "type": "skinned", "rig": "humanoid", "action": "sit_down",
+                             "seat_hieght_metres": 0.4 })")),
+                    {"/drivers/0/seat_hieght_metres", "unknown key", "seat_height_metres"});
+  expectOneLineWith(parseError(sceneWith(
+                        R"({ "type": "skinned", "rig": "humanoid", "action": "sit_down",
+                             "seat_from_object": true, "seat_height_metres": 0.4 })")),
+                    {"/drivers/0/seat_height_metres", "seat_from_object"});
+  expectOneLineWith(parseError(sceneWith(
+                        R"({ "type": "skinned", "rig": "humanoid", "action": "walk",
+                             "step_metres": 0.9 })")),
+                    {"/drivers/0/step_metres", "0.9"});
+  expectOneLineWith(parseError(sceneWith(
+                        R"({ "type": "skinned", "rig": "humanoid", "action": "walk",
+                             "speed_factor": -2 })")),
+                    {"/drivers/0/speed_factor"});
+  expectOneLineWith(parseError(sceneWith(R"({ "type": "skinned", "rig": "hand",
+                             "action": "top_grasp", "target_base": [0, 0] })")),
+                    {"/drivers/0/target_base", "3 numbers"});
+  expectOneLineWith(parseError(sceneWith(R"({ "type": "skinned", "rig": "humanoid",
+                             "action": "walk", "start_xy": [0, 0, 0] })")),
+                    {"/drivers/0/start_xy", "2 numbers"});
+  const std::string gltf = kModels + "glTF2/simple_skin/simple_skin.gltf";
+  expectOneLineWith(
+      parseError(sceneWith(R"({ "type": "skinned", "file": ")" + gltf + R"(", "clip": 1.5 })")),
+      {"/drivers/0/clip", "name or a clip index"});
+  expectOneLineWith(
+      parseError(sceneWith(R"({ "type": "skinned", "file": ")" + gltf + R"(", "rig": "hand" })")),
+      {"/drivers/0/file", "rig"});
+}
+
+TEST(SkinnedScene, DerivedParametersAreValidatedWhenTheDriverIsBuilt) {
+  // A cup has no lying surface: the derived height (its inner bottom) is out of range.
+  const Scene s =
+      parseScene(sceneWith(R"({ "type": "skinned", "rig": "humanoid", "action": "lie_down",
+                     "surface_from_object": true })",
+                           "builtin:cup"),
+                 kDir / "cup.json");
+  try {
+    makeDrivers(s, 1);
+    FAIL();
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("cup.json: /drivers/0/surface_height_metres"), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos);
+  }
+}
+
+TEST(SkinnedScene, AnimationFileIsHashedAndRuns) {
+  std::filesystem::create_directories(kDir);
+  const auto copy = kDir / "skin.gltf";
+  std::filesystem::copy_file(kModels + "glTF2/simple_skin/simple_skin.gltf", copy,
+                             std::filesystem::copy_options::overwrite_existing);
+  const std::string text =
+      sceneWith(R"({ "type": "skinned", "file": "skin.gltf", "clip": 0, "units": "m",
+                     "transform": { "translate": [0, 0, 0.2] }, "particle_count": 200,
+                     "speed_factor": 2, "start_seconds": 0.5, "loop": true })",
+                "builtin:box");
+  const Scene a = parseScene(text, kDir / "file.json");
+  ASSERT_EQ(a.drivers[0].file, std::filesystem::absolute(copy).lexically_normal());
+  EXPECT_EQ(a.drivers[0].skinned.speed_factor, 2.0);
+  EXPECT_EQ(a.drivers[0].skinned.start_seconds.value_or(-1), 0.5);
+  EXPECT_TRUE(a.drivers[0].skinned.loop);
+  {
+    std::ofstream out(copy, std::ios::app);
+    out << " ";
+  }
+  const Scene b = parseScene(text, kDir / "file.json");
+  EXPECT_NE(a.hash, b.hash);  // the file's bytes are part of the scene's identity
+  const RunResult r = runScene(b, {});
+  EXPECT_GT(r.samples, 0u);
+}
+
+/// Mean particle speed of a driver over its whole run at the capture step.
+double meanSpeed(drivers::SkinnedMeshDriver& d, double& seconds) {
+  double sum = 0;
+  std::size_t n = 0;
+  while (!d.finished()) {
+    d.advance(0.025);
+    for (const Vec3f& v : d.particles().velocities) sum += v.norm();
+    n += d.particles().size();
+  }
+  seconds = d.timeSeconds();
+  return sum / static_cast<double>(n);
+}
+
+TEST(SkinnedScene, SpeedFactorTwoHalvesTheClipAndDoublesParticleSpeed) {
+  drivers::SitDownAction a;
+  drivers::SkinnedDriverSettings settings;
+  settings.particle_count = 500;
+  drivers::SkinnedMeshDriver one(drivers::humanoidSitDown(a), settings);
+  a.speed_factor = 2;
+  drivers::SkinnedMeshDriver two(drivers::humanoidSitDown(a), settings);
+  double t1 = 0, t2 = 0;
+  const double v1 = meanSpeed(one, t1), v2 = meanSpeed(two, t2);
+  std::printf("mean particle speed 1x %.3f m/s, 2x %.3f m/s\n", v1, v2);
+  EXPECT_NEAR(t2, 0.5 * t1, 0.03);
+  EXPECT_NEAR(v2 / v1, 2.0, 0.05);
+  // A 1x clip played by the driver at 2x moves exactly as the 2x clip does (the scene format
+  // plays rig clips that way).
+  drivers::SitDownAction fast;
+  fast.speed_factor = 2;
+  drivers::SkinnedMeshDriver authored(drivers::humanoidSitDown(fast), settings);
+  drivers::SkinnedDriverSettings twice = settings;
+  twice.speed_factor = 2;
+  drivers::SkinnedMeshDriver played(drivers::humanoidSitDown({}), twice);
+  for (int k = 0; k < 40; ++k) {
+    played.advance(0.025);
+    authored.advance(0.025);
+  }
+  float worst = 0;
+  for (std::size_t i = 0; i < played.particles().size(); ++i) {
+    worst = std::max(
+        worst, (played.particles().velocities[i] - authored.particles().velocities[i]).norm());
+  }
+  EXPECT_LT(worst, 2e-3f);
+}
+
+/// sit_chair with fewer particles, at the given speed and field mode.
+landscape::Signature sitSignature(double speed, landscape::FieldMode mode) {
+  Scene s = loadScene(resolveScenePath("sit_chair"));
+  s.drivers[0].skinned.speed_factor = speed;
+  s.drivers[0].particle_count = 1000;
+  s.encoder.field_mode = mode;
+  return runScene(s, {}).signature;
+}
+
+TEST(SkinnedScene, FasterSitIsFartherInTimeVariantModeThanNormalized) {
+  using landscape::FieldMode;
+  const auto tv1 = sitSignature(1, FieldMode::TimeVariant),
+             tv2 = sitSignature(2, FieldMode::TimeVariant);
+  const auto n1 = sitSignature(1, FieldMode::Normalized),
+             n2 = sitSignature(2, FieldMode::Normalized);
+  EXPECT_GT(tv1.full().active_sensors, 10u);
+  const double dTimeVariant = landscape::distance(tv1, tv2);
+  const double dNormalized = landscape::distance(n1, n2);
+  RecordProperty("distance_time_variant", std::to_string(dTimeVariant));
+  RecordProperty("distance_normalized", std::to_string(dNormalized));
+  std::printf("sit 1x vs 2x: time-variant %.4f, normalized %.4f\n", dTimeVariant, dNormalized);
+  EXPECT_GT(dTimeVariant, 0.0);
+  EXPECT_LT(dNormalized, dTimeVariant);
+}
+
+}  // namespace
+}  // namespace il::scenes
