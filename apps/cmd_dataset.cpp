@@ -21,6 +21,7 @@ struct DatasetArgs {
   std::vector<std::string> objects, variants;
   std::string output;
   bool timings = false;
+  bool allow_mixed_settings = false;
 };
 
 std::string formatSeconds(double s) {
@@ -47,7 +48,8 @@ scenes::DatasetSpec specFromArgs(const DatasetArgs& a, const CommonOptions& comm
                                       {!a.units.empty(), "--units"}}) {
       if (given) {
         throw ConfigError(std::string(name) + " is given by the spec file " + a.spec +
-                          " (only --shard, --seed and --field-mode override it)");
+                          " (only --shard, --seed, --field-mode and --allow-mixed-settings "
+                          "override it)");
       }
     }
     spec = scenes::loadDatasetSpec(a.spec);
@@ -78,6 +80,7 @@ scenes::DatasetSpec specFromArgs(const DatasetArgs& a, const CommonOptions& comm
     if (!a.units.empty()) spec.placement.units = a.units;
   }
   if (common.seed) spec.seed = *common.seed;
+  if (a.allow_mixed_settings) spec.allow_mixed_settings = true;
   if (!a.field_mode.empty()) {
     try {
       spec.field_mode = landscape::fieldModeFromName(a.field_mode);
@@ -171,7 +174,7 @@ void registerDatasetCommands(CommandSet& commands) {
   auto a = std::make_shared<DatasetArgs>();
   CLI::App* ds = commands.add(
       "dataset",
-      "Run a scene template over a collection of objects (and arrangement variants) into a "
+      "Run scene templates over a collection of objects (and arrangement variants) into a "
       "dataset folder; resumable, shardable",
       [a, &commands] { runDatasetCommand(*a, commands.common()); });
   ds->add_option("spec", a->spec, "Dataset spec file (template, objects, labels, variants)");
@@ -191,6 +194,9 @@ void registerDatasetCommands(CommandSet& commands) {
                  "Override the template's encoder mode: time_variant or normalized");
   ds->add_option("--shard", a->shard, "Run part i of n (items with ordinal % n == i), e.g. 0/4");
   ds->add_option("-o,--output", a->output, "Dataset folder (created; resumed when it exists)");
+  ds->add_flag("--allow-mixed-settings", a->allow_mixed_settings,
+               "Run templates whose signatures are not comparable (different sensors, encoder "
+               "or capture step) anyway");
   ds->add_flag("--timings", a->timings,
                "Print objects per minute and the per-stage split of the items run");
 

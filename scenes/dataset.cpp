@@ -7,9 +7,11 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -169,15 +171,25 @@ std::string hashText(double v) {
   return buf;
 }
 
+/// The shortest of %.15g / %.17g that reads back as `v`: 0.04, not 0.040000000000000001.
+std::string shortText(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.15g", v);
+  if (std::strtod(buf, nullptr) == v) return buf;
+  return hashText(v);
+}
+
 }  // namespace
 
 void DatasetSpec::validate(const std::string& path) const {
   if (objects.empty()) throw ConfigError(path + "/objects: no objects");
-  std::set<std::string> seen;
+  // One object may run under several templates (sit on a bed, lie on it): the pair is the
+  // identity; the item ids differ by their ordinal.
+  std::set<std::pair<std::string, std::string>> seen;
   for (std::size_t i = 0; i < objects.size(); ++i) {
-    if (!seen.insert(objects[i].object).second) {
+    if (!seen.insert({objects[i].object, templateOf(objects[i]).string()}).second) {
       throw ConfigError(path + "/objects/" + std::to_string(i) + ": '" + objects[i].object +
-                        "' is listed twice");
+                        "' is listed twice with template " + templateOf(objects[i]).string());
     }
   }
   std::set<std::string> names;
@@ -188,6 +200,85 @@ void DatasetSpec::validate(const std::string& path) const {
     }
   }
   placement.validate(path);
+}
+
+std::vector<fs::path> DatasetSpec::templates() const {
+  std::vector<fs::path> out{template_scene};
+  for (const DatasetObject& o : objects) {
+    const fs::path& t = templateOf(o);
+    if (std::find(out.begin(), out.end(), t) == out.end()) out.push_back(t);
+  }
+  return out;
+}
+
+landscape::SignatureSettings signatureSettings(const Scene& scene,
+                                               const std::optional<landscape::FieldMode>& mode) {
+  // Mirrors what runScene and landscape::encode write into Signature::settings.
+  landscape::SignatureSettings s;
+  s.field_resolution = scene.encoder.field_resolution;
+  s.field_mode = mode.value_or(scene.encoder.field_mode);
+  s.bins = scene.encoder.bins;
+  s.time_spans = scene.encoder.time_spans;
+  s.scales = scene.encoder.scales;
+  s.sample_distance = scene.sensors.sample_distance;
+  s.max_depth = scene.sensors.max_depth;
+  s.capture_dt_seconds = scene.capture.dt_seconds;
+  return s;
+}
+
+void checkTemplatesComparable(const DatasetSpec& spec, const std::vector<Scene>& templates) {
+  if (templates.empty()) return;
+  const std::string where = spec.source.empty() ? std::string("dataset") : spec.source.string();
+  std::map<std::string, const Scene*> byName;
+  for (const Scene& t : templates) {
+    const auto [it, fresh] = byName.emplace(t.name, &t);
+    // Equal hashes are one scene under two spellings of its path: no ambiguity.
+    if (!fresh && it->second->hash != t.hash) {
+      throw ConfigError(where + ": templates " + it->second->source.string() + " and " +
+                        t.source.string() + " are both named '" + t.name +
+                        "' (items name their template by it): rename one");
+    }
+  }
+  if (spec.allow_mixed_settings) return;
+  // Compared key by key here rather than through landscape::checkComparable so that the
+  // message names the scene-file key a user edits; the list is SignatureSettings' fields
+  // (the test IncomparableTemplatesAreRefusedNamingBoth covers each one).
+  const landscape::SignatureSettings a = signatureSettings(templates[0], spec.field_mode);
+  for (std::size_t k = 1; k < templates.size(); ++k) {
+    const landscape::SignatureSettings b = signatureSettings(templates[k], spec.field_mode);
+    std::vector<std::tuple<std::string, std::string, std::string>> diffs;
+    const auto cmp = [&](const std::string& key, auto x, auto y) {
+      if (x != y)
+        diffs.emplace_back(key, shortText(static_cast<double>(x)),
+                           shortText(static_cast<double>(y)));
+    };
+    cmp("/landscape/sensors/sample_distance", a.sample_distance, b.sample_distance);
+    cmp("/landscape/sensors/max_depth", a.max_depth, b.max_depth);
+    cmp("/landscape/encoder/field_resolution", a.field_resolution, b.field_resolution);
+    if (a.field_mode != b.field_mode) {
+      diffs.emplace_back("/landscape/encoder/field_mode",
+                         std::string(landscape::fieldModeName(a.field_mode)),
+                         std::string(landscape::fieldModeName(b.field_mode)));
+    }
+    cmp("/landscape/encoder/bins", a.bins, b.bins);
+    cmp("/landscape/encoder/time_spans", a.time_spans, b.time_spans);
+    for (int i = 0; i < landscape::kScaledAttributeCount; ++i) {
+      cmp("/landscape/encoder/scales/" +
+              std::string(landscape::attributeName(landscape::Attribute(i))),
+          a.scales[i], b.scales[i]);
+    }
+    cmp("/capture/dt_seconds", a.capture_dt_seconds, b.capture_dt_seconds);
+    if (diffs.empty()) continue;
+    const auto& [key, x, y] = diffs.front();
+    throw ConfigError(where + ": templates " + templates[0].source.string() + " and " +
+                      templates[k].source.string() +
+                      " give signatures that are not comparable: " + key + " is " + x + " vs " + y +
+                      (diffs.size() > 1
+                           ? " (and " + std::to_string(diffs.size() - 1) + " more keys)"
+                           : std::string()) +
+                      "; make them agree or set \"allow_mixed_settings\": true "
+                      "(--allow-mixed-settings)");
+  }
 }
 
 bool isGlobPattern(const std::string& text) {
@@ -365,10 +456,13 @@ DatasetSpec loadDatasetSpec(const fs::path& path) {
   root.optional("name", spec.name);
   std::string description;  // for readers of the file only
   root.optional("description", description);
-  const auto templ = root.required<std::string>("template");
-  spec.template_scene = fs::exists(dir / templ) ? fs::absolute(dir / templ).lexically_normal()
-                                                : fs::absolute(resolveScenePath(templ));
+  const auto resolveTemplate = [&](const std::string& templ) {
+    return fs::exists(dir / templ) ? fs::absolute(dir / templ).lexically_normal()
+                                   : fs::absolute(resolveScenePath(templ)).lexically_normal();
+  };
+  spec.template_scene = resolveTemplate(root.required<std::string>("template"));
   root.optional("seed", spec.seed);
+  root.optional("allow_mixed_settings", spec.allow_mixed_settings);
   std::string up(upAxisName(spec.placement.up)), fit(fitRuleName(spec.placement.fit));
   root.optional("up", up);
   spec.placement.up = upAxisFromName(up, file + ": /up");
@@ -393,6 +487,7 @@ DatasetSpec loadDatasetSpec(const fs::path& path) {
     const nlohmann::json& e = *entries[i];
     std::vector<DatasetObject> expanded;
     std::optional<std::string> label;
+    fs::path objectTemplate;
     try {
       if (e.is_string()) {
         expanded = expandObjects(e.get<std::string>(), dir);
@@ -408,6 +503,8 @@ DatasetSpec loadDatasetSpec(const fs::path& path) {
           expanded = expandObjects(r.required<std::string>("glob"), dir);
         }
         if (r.has("label")) label = r.required<std::string>("label");
+        if (r.has("template"))
+          objectTemplate = resolveTemplate(r.required<std::string>("template"));
         r.finish();
       }
     } catch (const ConfigError& err) {
@@ -416,6 +513,9 @@ DatasetSpec loadDatasetSpec(const fs::path& path) {
       throw ConfigError(file + ": " + where + ": " + what);
     }
     for (auto& o : expanded) {
+      // The dataset's own template is stored as "none of its own", so that naming it
+      // explicitly and leaving it out give the same dataset.
+      if (objectTemplate != spec.template_scene) o.template_scene = objectTemplate;
       if (label) explicitLabels.emplace_back(spec.objects.size(), *label);
       spec.objects.push_back(std::move(o));
     }

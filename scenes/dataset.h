@@ -1,13 +1,15 @@
 #pragma once
 /// @file
-/// @brief Signature datasets: one scene template run over a collection of objects and their
+/// @brief Signature datasets: scene templates run over a collection of objects and their
 /// arrangement variants, written as the folder of docs/dataset_format.md; resumable,
 /// shardable and mergeable.
 ///
-/// Every item is identified by (object as given, variant). Its seed is
-/// `Rng::mix(dataset seed, FNV-1a(object as given))`: variants of one object share the seed
-/// so that an arrangement experiment compares arrangements, not random sensor draws, and
-/// neither the shard nor the position in the list changes it.
+/// A dataset has one default template; an object may name its own (sit / lie / walk in one
+/// dataset). Every item is identified by (object as given, its template, variant). Its seed
+/// is `Rng::mix(dataset seed, FNV-1a(object as given))`: variants of one object (and one
+/// object under two templates) share the seed so that an experiment compares arrangements or
+/// interactions, not random sensor draws, and neither the shard nor the position in the
+/// list changes it.
 
 #include <cstddef>
 #include <cstdint>
@@ -30,6 +32,8 @@ struct DatasetObject {
   std::string object;
   std::string label;               ///< class label, "" when none
   std::filesystem::path resolved;  ///< absolute file path; empty for builtins
+  /// The scene template this object runs (absolute); empty = the dataset's `template_scene`.
+  std::filesystem::path template_scene;
 };
 
 /// The identity of a dataset: what `dataset.json` records and `merge` compares.
@@ -43,15 +47,41 @@ struct DatasetSpec {
   /// Overrides the template's encoder mode (time_variant keeps speed, normalized drops it).
   std::optional<landscape::FieldMode> field_mode;
   std::uint64_t seed = 1;
+  /// Run templates whose signatures are not comparable (checkTemplatesComparable) anyway;
+  /// the analysis commands then refuse the dataset as a whole.
+  bool allow_mixed_settings = false;
   std::filesystem::path source;  ///< the spec file, for messages (empty on the command line)
 
-  /// @throw ConfigError naming the key: no objects, duplicate objects or variant names,
-  ///        unknown units.
+  /// The template `object` runs: its own, else the dataset's.
+  const std::filesystem::path& templateOf(const DatasetObject& object) const {
+    return object.template_scene.empty() ? template_scene : object.template_scene;
+  }
+  /// Every template the objects run, the default first (even when no object uses it), then
+  /// the others in first-use order.
+  std::vector<std::filesystem::path> templates() const;
+
+  /// @throw ConfigError naming the key: no objects, an object listed twice with the same
+  ///        template, duplicate variant names, unknown units.
   void validate(const std::string& path) const;
 };
 
+/// The settings a scene gives its signatures (those landscape::checkComparable compares),
+/// with the dataset's field-mode override applied.
+landscape::SignatureSettings signatureSettings(const Scene& scene,
+                                               const std::optional<landscape::FieldMode>& mode);
+
+/// @brief Checks that every template of a dataset gives comparable signatures: the same
+/// sensor sample distance and depth, encoder settings (resolution, mode after the
+/// dataset's override, bins, time spans, scales) and capture step. Template scene names
+/// must be distinct (items and the manifest name their template by it).
+/// @param templates the loaded templates, in `DatasetSpec::templates()` order.
+/// @throw ConfigError, one line naming both template files and the differing scene key
+///        with both values, unless `spec.allow_mixed_settings` (names must differ always).
+void checkTemplatesComparable(const DatasetSpec& spec, const std::vector<Scene>& templates);
+
 /// @brief Reads a dataset spec file (docs/dataset_format.md, "Spec files"). Paths, globs and
-/// a labels file are relative to the spec; `template` may also be a library scene name.
+/// a labels file are relative to the spec; `template` (top level, and per object entry)
+/// may also be a library scene name.
 /// @throw IoError (missing file, bad JSON), ConfigError (schema, naming the JSON path).
 DatasetSpec loadDatasetSpec(const std::filesystem::path& path);
 
@@ -116,7 +146,8 @@ struct ItemRecord {
   std::string item;
   std::size_t ordinal = 0;
   std::string object, label, variant;
-  std::string status;  ///< "done" or "failed"
+  std::string template_name;  ///< the scene name of the item's template
+  std::string status;         ///< "done" or "failed"
   std::string signature, mesh, error, scene_hash;
   std::uint64_t seed = 0;
   RunTimings timings;    ///< zero when skipped or failed early
@@ -145,11 +176,12 @@ struct DatasetSummary {
 /// folder (runScene without visuals, then object.ply, then item.json) and renames the folder
 /// to `items/<item>/`; rewrites index.jsonl and timings.jsonl atomically after every item.
 /// Items whose item.json is present and valid are skipped; `tmp/` left by a killed run is
-/// removed. An item whose object is missing or unloadable, or whose run throws il::Error,
-/// is recorded as failed with its one-line reason; failed items are retried on resume.
-/// @throw ConfigError when the folder holds a different dataset or shard, the template is
-///        invalid, or a variant cannot be applied to the template's drivers; IoError when
-///        the folder cannot be written.
+/// removed. Every template is loaded and checked (checkTemplatesComparable) before any item. An
+/// item whose object is missing or unloadable, or whose run throws il::Error, is recorded as failed
+/// with its one-line reason; failed items are retried on resume.
+/// @throw ConfigError when the folder holds a different dataset or shard, a template is
+///        invalid or the templates are not comparable, or a variant cannot be applied to the
+///        template's drivers; IoError when the folder cannot be written.
 DatasetSummary runDataset(const DatasetSpec& spec, const DatasetRunOptions& options);
 
 /// @brief Joins shard folders into `output` (a copy; the shards are left as they are).

@@ -19,7 +19,8 @@ namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 using Clock = std::chrono::steady_clock;
 
-constexpr int kFormatVersion = 1;
+// 2: per-object templates (manifest `templates`, `objects[].template`, index `template`).
+constexpr int kFormatVersion = 2;
 
 double secondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -32,8 +33,9 @@ std::string oneLine(std::string s) {
 }
 
 Json indexLine(const ItemRecord& r) {
-  Json j{{"item", r.item},   {"ordinal", r.ordinal}, {"object", r.object},
-         {"label", r.label}, {"variant", r.variant}, {"status", r.status}};
+  Json j{{"item", r.item},    {"ordinal", r.ordinal}, {"object", r.object},
+         {"label", r.label},  {"variant", r.variant}, {"template", r.template_name},
+         {"status", r.status}};
   if (r.status == "done") {
     j["signature"] = r.signature;
     j["mesh"] = r.mesh;
@@ -56,11 +58,31 @@ Json timingLine(const ItemRecord& r) {
                 {"item", r.seconds}}}};
 }
 
-Json manifest(const DatasetSpec& spec, const Scene& templ, std::size_t items,
+/// The template of `object` among `templates` (DatasetSpec::templates() order).
+const Scene& templateFor(const DatasetSpec& spec, const std::vector<Scene>& templates,
+                         const DatasetObject& object) {
+  const fs::path& path = spec.templateOf(object);
+  for (const Scene& t : templates) {
+    if (t.source == path) return t;
+  }
+  throw RuntimeFailure("dataset: template " + path.string() + " was not loaded");  // a bug
+}
+
+Json manifest(const DatasetSpec& spec, const std::vector<Scene>& templates, std::size_t items,
               const ShardSpec& shard) {
+  const Scene& templ = templates.front();
   Json objects = Json::array();
   for (const DatasetObject& o : spec.objects) {
-    objects.push_back({{"object", o.object}, {"label", o.label}, {"path", o.resolved.string()}});
+    objects.push_back({{"object", o.object},
+                       {"label", o.label},
+                       {"template", templateFor(spec, templates, o).name},
+                       {"path", o.resolved.string()}});
+  }
+  // Every template by name (unique: checkTemplatesComparable), the default first; the hash
+  // makes an edited template a different dataset, the path is informative only.
+  Json templateList = Json::array();
+  for (const Scene& t : templates) {
+    templateList.push_back({{"name", t.name}, {"hash", t.hash}, {"path", t.source.string()}});
   }
   Json variants = Json::array();
   for (const Arrangement& v : spec.variants) variants.push_back(v.name());
@@ -70,6 +92,8 @@ Json manifest(const DatasetSpec& spec, const Scene& templ, std::size_t items,
       {"name", spec.name.empty() ? templ.name : spec.name},
       {"template",
        {{"path", spec.template_scene.string()}, {"name", templ.name}, {"hash", templ.hash}}},
+      {"templates", templateList},
+      {"allow_mixed_settings", spec.allow_mixed_settings},
       {"seed", spec.seed},
       {"placement",
        {{"up", upAxisName(spec.placement.up)},
@@ -87,6 +111,9 @@ Json manifest(const DatasetSpec& spec, const Scene& templ, std::size_t items,
 Json identity(Json m) {
   m.erase("shard");
   if (m.contains("template")) m["template"].erase("path");
+  if (m.contains("templates")) {
+    for (auto& t : m["templates"]) t.erase("path");
+  }
   if (m.contains("objects")) {
     for (auto& o : m["objects"]) o.erase("path");
   }
@@ -147,7 +174,8 @@ std::optional<ItemRecord> finishedItem(const fs::path& folder, const ItemRecord&
     const Json j = Json::parse(readFile(file));
     ItemRecord r = expected;
     if (j.at("item") != r.item || j.at("ordinal") != r.ordinal || j.at("object") != r.object ||
-        j.at("variant") != r.variant || j.at("seed") != r.seed || j.at("status") != "done") {
+        j.at("variant") != r.variant || j.at("template") != r.template_name ||
+        j.at("seed") != r.seed || j.at("status") != "done") {
       return std::nullopt;
     }
     for (const char* f : {"signature.sig", "signature.sig.json", "object.ply"}) {
@@ -202,18 +230,27 @@ DatasetSummary runDataset(const DatasetSpec& spec, const DatasetRunOptions& opti
   const std::string where = spec.source.empty() ? std::string("dataset") : spec.source.string();
   spec.validate(where + ":");
   if (options.output_dir.empty()) throw ConfigError("dataset: no output folder");
-  const Scene templ = loadScene(spec.template_scene);
-  // A variant that cannot move the template's drivers fails every item alike: say so now.
-  for (const Arrangement& v : spec.variants) {
-    std::vector<DriverSpec> drivers = templ.drivers;
-    orbitDrivers(drivers, v.orbit_deg, 0.0, 0.0,
-                 templ.source.string() + " (variant " + v.name() + ")");
+  // Every template is loaded and checked before any item runs: an incomparable or broken
+  // template would otherwise surface as a dataset the analysis refuses, or as failed items.
+  std::vector<Scene> templates;
+  for (const fs::path& t : spec.templates()) {
+    templates.push_back(loadScene(t));
+    templates.back().source = t;  // as templateFor looks it up
+  }
+  checkTemplatesComparable(spec, templates);
+  // A variant that cannot move a template's drivers fails every item alike: say so now.
+  for (const Scene& templ : templates) {
+    for (const Arrangement& v : spec.variants) {
+      std::vector<DriverSpec> drivers = templ.drivers;
+      orbitDrivers(drivers, v.orbit_deg, 0.0, 0.0,
+                   templ.source.string() + " (variant " + v.name() + ")");
+    }
   }
   const std::vector<DatasetItem> items = datasetItems(spec);
   const fs::path& dir = options.output_dir;
   fs::create_directories(dir);
 
-  const Json m = manifest(spec, templ, items.size(), options.shard);
+  const Json m = manifest(spec, templates, items.size(), options.shard);
   const fs::path manifestPath = dir / "dataset.json";
   if (fs::exists(manifestPath)) {
     const Json old = readJson(manifestPath);
@@ -245,12 +282,14 @@ DatasetSummary runDataset(const DatasetSpec& spec, const DatasetRunOptions& opti
   std::vector<Json> index, timings;
   for (const DatasetItem* item : mine) {
     const DatasetObject& object = spec.objects[item->object_index];
+    const Scene& templ = templateFor(spec, templates, object);
     ItemRecord r;
     r.item = item->id;
     r.ordinal = item->ordinal;
     r.object = object.object;
     r.label = object.label;
     r.variant = item->variant.name();
+    r.template_name = templ.name;
     r.seed = item->seed;
     const fs::path final = dir / "items" / item->id;
     if (auto done = finishedItem(final, r)) {
@@ -391,6 +430,7 @@ DatasetSummary mergeDatasets(const std::vector<fs::path>& shards, const fs::path
     ItemRecord r;
     r.item = item;
     r.ordinal = ordinal;
+    r.template_name = line.value("template", "");
     r.status = line.at("status").get<std::string>();
     r.error = line.value("error", "");
     summary.records.push_back(r);
