@@ -2,64 +2,22 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <map>
 #include <numeric>
 #include <sstream>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "landscape/svg_writer.h"
 
 namespace il::landscape {
-namespace {
 
-std::string fixed(double v, int digits = 1) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
-/// Text safe inside SVG elements (item names and labels come from users).
-std::string escaped(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '&':
-        out += "&amp;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
-/// A qualitative palette (Tableau 10), cycled for more classes.
-const char* colour(std::size_t k) {
-  static const char* kPalette[] = {"#4e79a7", "#f28e2b", "#e15759", "#76b7b2", "#59a14f",
-                                   "#edc948", "#b07aa1", "#ff9da7", "#9c755f", "#bab0ac"};
-  return kPalette[k % 10];
-}
-
-std::string header(int width, int height, const std::string& title, int margin) {
-  std::ostringstream svg;
-  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width << "\" height=\"" << height
-      << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
-      << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-      << "<text x=\"" << margin << "\" y=\"22\" font-size=\"15\">" << escaped(title) << "</text>\n";
-  return svg.str();
-}
-
-}  // namespace
+using detail::svgEscaped;
+using detail::svgFixed;
+using detail::svgFrame;
+using detail::svgHeader;
+using detail::svgHeatColour;
+using detail::svgPaletteColour;
 
 std::vector<std::size_t> orderByLabel(std::span<const std::string> labels) {
   std::vector<std::size_t> order(labels.size());
@@ -77,18 +35,17 @@ void writePrCurvesSvg(const std::filesystem::path& path, std::span<const PrCurve
   auto xOf = [&](double r) { return x0 + plot * r; };
   auto yOf = [&](double p) { return y0 + plot * (1.0 - p); };
   std::ostringstream svg;
-  svg << header(width, height, title, margin) << "<rect x=\"" << x0 << "\" y=\"" << y0
-      << "\" width=\"" << plot << "\" height=\"" << plot << "\" fill=\"none\" stroke=\"#999\"/>\n";
+  svg << svgHeader(width, height, title, margin) << svgFrame(x0, y0, plot, plot);
   for (int t = 0; t <= 10; ++t) {
     const double v = t / 10.0;
-    svg << "<line x1=\"" << fixed(xOf(v)) << "\" y1=\"" << y0 << "\" x2=\"" << fixed(xOf(v))
+    svg << "<line x1=\"" << svgFixed(xOf(v)) << "\" y1=\"" << y0 << "\" x2=\"" << svgFixed(xOf(v))
         << "\" y2=\"" << y0 + plot << "\" stroke=\"#eee\"/>"
-        << "<line x1=\"" << x0 << "\" y1=\"" << fixed(yOf(v)) << "\" x2=\"" << x0 + plot
-        << "\" y2=\"" << fixed(yOf(v)) << "\" stroke=\"#eee\"/>\n";
+        << "<line x1=\"" << x0 << "\" y1=\"" << svgFixed(yOf(v)) << "\" x2=\"" << x0 + plot
+        << "\" y2=\"" << svgFixed(yOf(v)) << "\" stroke=\"#eee\"/>\n";
     if (t % 2 == 0) {
-      svg << "<text x=\"" << fixed(xOf(v) - 8) << "\" y=\"" << y0 + plot + 16 << "\">" << fixed(v)
-          << "</text>"
-          << "<text x=\"" << x0 - 30 << "\" y=\"" << fixed(yOf(v) + 4) << "\">" << fixed(v)
+      svg << "<text x=\"" << svgFixed(xOf(v) - 8) << "\" y=\"" << y0 + plot + 16 << "\">"
+          << svgFixed(v) << "</text>"
+          << "<text x=\"" << x0 - 30 << "\" y=\"" << svgFixed(yOf(v) + 4) << "\">" << svgFixed(v)
           << "</text>\n";
     }
   }
@@ -100,18 +57,18 @@ void writePrCurvesSvg(const std::filesystem::path& path, std::span<const PrCurve
     std::ostringstream points, marks;
     for (std::size_t k = 0; k < curve.recall.size() && k < curve.precision.size(); ++k) {
       if (std::isnan(curve.recall[k]) || std::isnan(curve.precision[k])) continue;
-      const std::string x = fixed(xOf(curve.recall[k])), y = fixed(yOf(curve.precision[k]));
+      const std::string x = svgFixed(xOf(curve.recall[k])), y = svgFixed(yOf(curve.precision[k]));
       points << x << "," << y << " ";
-      marks << "<circle cx=\"" << x << "\" cy=\"" << y << "\" r=\"2.5\" fill=\"" << colour(c)
-            << "\"/>";
+      marks << "<circle cx=\"" << x << "\" cy=\"" << y << "\" r=\"2.5\" fill=\""
+            << svgPaletteColour(c) << "\"/>";
     }
-    svg << "<polyline fill=\"none\" stroke=\"" << colour(c) << "\" stroke-width=\"1.8\" points=\""
-        << points.str() << "\"/>\n"
+    svg << "<polyline fill=\"none\" stroke=\"" << svgPaletteColour(c)
+        << "\" stroke-width=\"1.8\" points=\"" << points.str() << "\"/>\n"
         << marks.str() << "\n";
     const int ly = y0 + 10 + 18 * static_cast<int>(c);
     svg << "<rect x=\"" << x0 + plot + 30 << "\" y=\"" << ly - 9 << "\" width=\"12\" height=\"12\" "
-        << "fill=\"" << colour(c) << "\"/><text x=\"" << x0 + plot + 48 << "\" y=\"" << ly + 1
-        << "\">" << escaped(curve.name) << "</text>\n";
+        << "fill=\"" << svgPaletteColour(c) << "\"/><text x=\"" << x0 + plot + 48 << "\" y=\""
+        << ly + 1 << "\">" << svgEscaped(curve.name) << "</text>\n";
   }
   svg << "</svg>\n";
   writeTextAtomically(path, svg.str());
@@ -148,21 +105,20 @@ void writeEmbeddingSvg(const std::filesystem::path& path, const Eigen::MatrixXd&
   auto xOf = [&](double v) { return x0 + plot * (0.05 + 0.9 * (v - lo[0]) / extent); };
   auto yOf = [&](double v) { return y0 + plot * (0.95 - 0.9 * (v - lo[1]) / extent); };
   std::ostringstream svg;
-  svg << header(width, height, title, margin) << "<rect x=\"" << x0 << "\" y=\"" << y0
-      << "\" width=\"" << plot << "\" height=\"" << plot << "\" fill=\"none\" stroke=\"#999\"/>\n";
+  svg << svgHeader(width, height, title, margin) << svgFrame(x0, y0, plot, plot);
   for (std::size_t i = 0; i < n; ++i) {
-    const std::string x = fixed(xOf(coord(i, 0))), y = fixed(yOf(coord(i, 1)));
+    const std::string x = svgFixed(xOf(coord(i, 0))), y = svgFixed(yOf(coord(i, 1)));
     svg << "<circle cx=\"" << x << "\" cy=\"" << y << "\" r=\"5\" fill=\""
-        << colour(classes[labels[i]]) << "\" stroke=\"#333\" stroke-width=\"0.5\"><title>"
-        << escaped(names[i]) << " (" << escaped(labels[i]) << ")</title></circle>"
+        << svgPaletteColour(classes[labels[i]]) << "\" stroke=\"#333\" stroke-width=\"0.5\"><title>"
+        << svgEscaped(names[i]) << " (" << svgEscaped(labels[i]) << ")</title></circle>"
         << "<text x=\"" << x << "\" y=\"" << y << "\" dx=\"7\" dy=\"4\" font-size=\"9\" "
-        << "fill=\"#444\">" << escaped(names[i]) << "</text>\n";
+        << "fill=\"#444\">" << svgEscaped(names[i]) << "</text>\n";
   }
   for (const auto& [label, k] : classes) {
     const int ly = y0 + 10 + 18 * static_cast<int>(k);
     svg << "<circle cx=\"" << x0 + plot + 36 << "\" cy=\"" << ly - 3 << "\" r=\"5\" fill=\""
-        << colour(k) << "\"/><text x=\"" << x0 + plot + 48 << "\" y=\"" << ly + 1 << "\">"
-        << escaped(label.empty() ? "(no label)" : label) << "</text>\n";
+        << svgPaletteColour(k) << "\"/><text x=\"" << x0 + plot + 48 << "\" y=\"" << ly + 1 << "\">"
+        << svgEscaped(label.empty() ? "(no label)" : label) << "</text>\n";
   }
   svg << "<text x=\"" << x0 << "\" y=\"" << y0 + plot + 24
       << "\" fill=\"#555\">classical MDS, axes 1 (x) and 2 (y), equal scale</text>\n</svg>\n";
@@ -204,19 +160,16 @@ void writeDistanceMatrixSvg(const std::filesystem::path& path, const DistanceMat
   const double itemSize = static_cast<double>(plot) / std::max<std::size_t>(1, n);
   const int width = left + plot + 90, height = topMargin + plot + 40;
   std::ostringstream svg;
-  svg << header(width, height, title, left);
+  svg << svgHeader(width, height, title, left);
   for (std::size_t a = 0; a < m; ++a) {
     for (std::size_t b = 0; b < m; ++b) {
-      const double t = shown[a * m + b] / top;  // white (0) to dark blue (max)
-      const int r = static_cast<int>(255 - 230 * t), g = static_cast<int>(255 - 180 * t),
-                bl = static_cast<int>(255 - 100 * t);
-      svg << "<rect x=\"" << fixed(left + b * cell, 2) << "\" y=\""
-          << fixed(topMargin + a * cell, 2) << "\" width=\"" << fixed(cell + 0.05, 2)
-          << "\" height=\"" << fixed(cell + 0.05, 2) << "\" fill=\"rgb(" << r << "," << g << ","
-          << bl << ")\">";
+      svg << "<rect x=\"" << svgFixed(left + b * cell, 2) << "\" y=\""
+          << svgFixed(topMargin + a * cell, 2) << "\" width=\"" << svgFixed(cell + 0.05, 2)
+          << "\" height=\"" << svgFixed(cell + 0.05, 2) << "\" fill=\""
+          << svgHeatColour(shown[a * m + b] / top) << "\">";
       if (m == n) {
-        svg << "<title>" << escaped(names[order[a]]) << " / " << escaped(names[order[b]]) << ": "
-            << d(order[a], order[b]) << "</title>";
+        svg << "<title>" << svgEscaped(names[order[a]]) << " / " << svgEscaped(names[order[b]])
+            << ": " << d(order[a], order[b]) << "</title>";
       }
       svg << "</rect>\n";
     }
@@ -226,25 +179,23 @@ void writeDistanceMatrixSvg(const std::filesystem::path& path, const DistanceMat
   for (std::size_t a = 1; a <= n; ++a) {
     if (a < n && labels[order[a]] == labels[order[start]]) continue;
     const double p0 = start * itemSize, p1 = a * itemSize;
-    svg << "<rect x=\"" << fixed(left + p0, 2) << "\" y=\"" << fixed(topMargin + p0, 2)
-        << "\" width=\"" << fixed(p1 - p0, 2) << "\" height=\"" << fixed(p1 - p0, 2)
+    svg << "<rect x=\"" << svgFixed(left + p0, 2) << "\" y=\"" << svgFixed(topMargin + p0, 2)
+        << "\" width=\"" << svgFixed(p1 - p0, 2) << "\" height=\"" << svgFixed(p1 - p0, 2)
         << "\" fill=\"none\" stroke=\"#e15759\" stroke-width=\"1.2\"/>"
-        << "<text x=\"" << left - 6 << "\" y=\"" << fixed(topMargin + 0.5 * (p0 + p1) + 4)
+        << "<text x=\"" << left - 6 << "\" y=\"" << svgFixed(topMargin + 0.5 * (p0 + p1) + 4)
         << "\" text-anchor=\"end\">"
-        << escaped(labels[order[start]].empty() ? "(no label)" : labels[order[start]])
+        << svgEscaped(labels[order[start]].empty() ? "(no label)" : labels[order[start]])
         << "</text>\n";
     start = a;
   }
   // Colour scale.
   for (int s = 0; s <= 10; ++s) {
     const double t = s / 10.0;
-    const int r = static_cast<int>(255 - 230 * t), g = static_cast<int>(255 - 180 * t),
-              bl = static_cast<int>(255 - 100 * t);
-    svg << "<rect x=\"" << left + plot + 20 << "\" y=\"" << fixed(topMargin + plot * (1 - t) - 10)
-        << "\" width=\"16\" height=\"" << fixed(plot / 10.0 + 0.5) << "\" fill=\"rgb(" << r << ","
-        << g << "," << bl << ")\"/>";
+    svg << "<rect x=\"" << left + plot + 20 << "\" y=\""
+        << svgFixed(topMargin + plot * (1 - t) - 10) << "\" width=\"16\" height=\""
+        << svgFixed(plot / 10.0 + 0.5) << "\" fill=\"" << svgHeatColour(t) << "\"/>";
   }
-  svg << "<text x=\"" << left + plot + 40 << "\" y=\"" << topMargin + 4 << "\">" << fixed(top, 3)
+  svg << "<text x=\"" << left + plot + 40 << "\" y=\"" << topMargin + 4 << "\">" << svgFixed(top, 3)
       << "</text><text x=\"" << left + plot + 40 << "\" y=\"" << topMargin + plot << "\">0</text>\n"
       << "<text x=\"" << left << "\" y=\"" << topMargin + plot + 24
       << "\" fill=\"#555\">rows and columns ordered by label</text>\n</svg>\n";

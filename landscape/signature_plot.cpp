@@ -1,34 +1,25 @@
 #include "landscape/signature_plot.h"
 
 #include <algorithm>
-#include <cstdio>
 #include <sstream>
 
 #include "core/atomic_file.h"
+#include "landscape/svg_writer.h"
 
 namespace il::landscape {
-namespace {
 
-std::string fixed(double v, int digits = 1) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
-}  // namespace
+using detail::svgFixed;
 
 void writeSignatureSvg(const std::filesystem::path& path, const Signature& sig) {
   const int panelW = 300, panelH = 180, margin = 36, cols = 3;
   const int width = cols * (panelW + margin) + margin;
   const int height = 2 * (panelH + margin + 16) + margin + 24;
+  std::ostringstream title;
+  title << sig.scene_name << " — " << fieldModeName(sig.settings.field_mode) << ", "
+        << sig.settings.field_resolution << "³ cells, " << sig.full().active_sensors << " of "
+        << sig.stats.sensors << " sensors active, " << sig.full().samples << " samples";
   std::ostringstream svg;
-  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width << "\" height=\"" << height
-      << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
-      << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-      << "<text x=\"" << margin << "\" y=\"22\" font-size=\"15\">" << sig.scene_name << " — "
-      << fieldModeName(sig.settings.field_mode) << ", " << sig.settings.field_resolution
-      << "³ cells, " << sig.full().active_sensors << " of " << sig.stats.sensors
-      << " sensors active, " << sig.full().samples << " samples</text>\n";
+  svg << detail::svgHeader(width, height, title.str(), margin);
   const int bins = sig.settings.bins;
   const std::size_t spans = sig.spans.size();
   for (int a = 0; a < kAttributeCount; ++a) {
@@ -42,21 +33,20 @@ void writeSignatureSvg(const std::filesystem::path& path, const Signature& sig) 
     auto yOf = [&](double v) { return y0 + 16 + panelH * (1.0 - v / top); };
     svg << "<text x=\"" << x0 << "\" y=\"" << y0 + 10 << "\">" << attributeName(Attribute(a))
         << "</text>\n"
-        << "<rect x=\"" << x0 << "\" y=\"" << y0 + 16 << "\" width=\"" << panelW << "\" height=\""
-        << panelH << "\" fill=\"none\" stroke=\"#999\"/>\n";
+        << detail::svgFrame(x0, y0 + 16, panelW, panelH);
     for (int b = 0; b < bins; ++b) {
       const double v = sig.full().histograms[a][b];
-      svg << "<rect x=\"" << fixed(x0 + b * barW + 1) << "\" y=\"" << fixed(yOf(v)) << "\" width=\""
-          << fixed(barW - 2) << "\" height=\"" << fixed(y0 + 16 + panelH - yOf(v))
-          << "\" fill=\"#7aa6c2\"/>\n";
+      svg << "<rect x=\"" << svgFixed(x0 + b * barW + 1) << "\" y=\"" << svgFixed(yOf(v))
+          << "\" width=\"" << svgFixed(barW - 2) << "\" height=\""
+          << svgFixed(y0 + 16 + panelH - yOf(v)) << "\" fill=\"#7aa6c2\"/>\n";
     }
     for (std::size_t k = 0; k + 1 < spans; ++k) {
       const int shade = static_cast<int>(200 - 170.0 * k / std::max<std::size_t>(1, spans - 1));
       svg << "<polyline fill=\"none\" stroke=\"rgb(" << shade << "," << shade / 2 << ",40)\" "
           << "stroke-width=\"1.2\" points=\"";
       for (int b = 0; b < bins; ++b) {
-        svg << fixed(x0 + (b + 0.5) * barW) << "," << fixed(yOf(sig.spans[k].histograms[a][b]))
-            << " ";
+        svg << svgFixed(x0 + (b + 0.5) * barW) << ","
+            << svgFixed(yOf(sig.spans[k].histograms[a][b])) << " ";
       }
       svg << "\"/>\n";
     }

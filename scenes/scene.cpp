@@ -9,17 +9,12 @@
 #include "core/error.h"
 #include "core/hash.h"
 #include "core/mesh_io.h"
-#include "drivers/animation_loader.h"
 #include "scenes/json_reader.h"
 #include "scenes/procedural.h"
+#include "scenes/scene_readers.h"
 
 namespace il::scenes {
-namespace {
-
-using detail::ObjectReader;
-using nlohmann::json;
-
-constexpr std::string_view kBuiltinPrefix = "builtin:";
+namespace detail {
 
 double unitScale(const std::string& units, const std::string& where) {
   if (units == "m") return 1.0;
@@ -43,6 +38,17 @@ void readTransform(ObjectReader r, TransformSpec& t) {
   }
   r.finish();
 }
+
+}  // namespace detail
+
+namespace {
+
+using detail::ObjectReader;
+using detail::readTransform;
+using detail::unitScale;
+using nlohmann::json;
+
+constexpr std::string_view kBuiltinPrefix = "builtin:";
 
 /// Reads `mesh`, `units` and `transform` of an object or rigid driver.
 void readMesh(ObjectReader& r, MeshSpec& m, const std::filesystem::path& sceneDir,
@@ -233,140 +239,6 @@ void readSphDriver(ObjectReader& r, DriverSpec& d, const std::filesystem::path& 
   r.optional("duration_seconds", s.duration_seconds);
 }
 
-/// Reads an optional [x, y] key.
-void optionalXY(ObjectReader& r, const std::string& key, std::array<double, 2>& out) {
-  if (!r.has(key)) {
-    r.optional(key, out[0]);  // marks the key as known for finish()
-    return;
-  }
-  const json& v = r.raw(key);
-  if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number()) {
-    r.fail(key, "must be an array of 2 numbers");
-  }
-  out = {v[0].get<double>(), v[1].get<double>()};
-}
-
-/// Fails when any of `keys` is given together with the derive-from-object switch `flag`.
-void exclusiveWith(ObjectReader& r, const std::string& flag,
-                   std::initializer_list<const char*> keys) {
-  for (const char* k : keys) {
-    if (r.has(k)) r.fail(k, "cannot be given with " + flag + " (it derives it from the object)");
-  }
-}
-
-/// The action parameters of a procedural rig (keys = the action struct's field names).
-void readRigAction(ObjectReader& r, SkinnedSpec& s) {
-  if (s.action == "sit_down") {
-    drivers::SitDownAction& a = s.sit_down;
-    r.optional("seat_from_object", s.from_object);
-    if (s.from_object) exclusiveWith(r, "seat_from_object", {"seat_xy", "seat_height_metres"});
-    optionalXY(r, "seat_xy", a.seat_xy);
-    r.optional("seat_height_metres", a.seat_height_metres);
-    s.facing_given = r.has("facing_deg");
-    r.optional("facing_deg", a.facing_deg);
-    a.validate(r.path());
-  } else if (s.action == "lie_down") {
-    drivers::LieDownAction& a = s.lie_down;
-    r.optional("surface_from_object", s.from_object);
-    if (s.from_object) {
-      exclusiveWith(r, "surface_from_object",
-                    {"surface_xy", "surface_height_metres", "surface_length_metres",
-                     "surface_width_metres", "axis_deg"});
-    }
-    optionalXY(r, "surface_xy", a.surface_xy);
-    r.optional("surface_height_metres", a.surface_height_metres);
-    r.optional("surface_length_metres", a.surface_length_metres);
-    r.optional("surface_width_metres", a.surface_width_metres);
-    r.optional("axis_deg", a.axis_deg);
-    a.validate(r.path());
-  } else if (s.action == "walk") {
-    drivers::WalkAction& a = s.walk;
-    r.optional("path_from_object", s.from_object);
-    if (s.from_object) exclusiveWith(r, "path_from_object", {"start_xy", "distance_metres"});
-    optionalXY(r, "start_xy", a.start_xy);
-    r.optional("heading_deg", a.heading_deg);
-    r.optional("distance_metres", a.distance_metres);
-    r.optional("step_metres", a.step_metres);
-    if (s.from_object) exclusiveWith(r, "path_from_object", {"ground_height_metres"});
-    r.optional("ground_height_metres", a.ground_height_metres);
-    a.validate(r.path());
-  } else {  // side_grasp, top_grasp
-    drivers::GraspAction& a = s.grasp;
-    r.optional("target_from_object", s.from_object);
-    if (s.from_object) {
-      exclusiveWith(r, "target_from_object",
-                    {"target_base", "target_radius_metres", "target_height_metres"});
-    }
-    r.optional("target_base", a.target_base);
-    r.optional("target_radius_metres", a.target_radius_metres);
-    r.optional("target_height_metres", a.target_height_metres);
-    r.optional("approach_deg", a.approach_deg);
-    r.optional("grasp_height_fraction", a.grasp_height_fraction);
-    r.optional("approach_metres", a.approach_metres);
-    a.validate(r.path());
-  }
-}
-
-void readSkinnedDriver(ObjectReader& r, DriverSpec& d, const std::filesystem::path& sceneDir,
-                       const std::string& file) {
-  SkinnedSpec& s = d.skinned;
-  if (r.has("rig") && r.has("file")) r.fail("file", "cannot be given with rig (give one)");
-  if (!r.has("rig") && !r.has("file")) r.fail("rig", "or file is required");
-  if (r.has("file")) {
-    d.file =
-        std::filesystem::absolute(sceneDir / r.required<std::string>("file")).lexically_normal();
-    if (!std::filesystem::is_regular_file(d.file)) {
-      r.fail("file", "names a missing file '" + d.file.string() + "'");
-    }
-    if (r.has("clip")) {
-      const json& c = r.raw("clip");
-      if (c.is_string()) {
-        s.clip = c.get<std::string>();
-      } else if (c.is_number_unsigned()) {
-        s.clip_index = c.get<std::size_t>();
-      } else {
-        r.fail("clip", "must be a clip name or a clip index (integer >= 0)");
-      }
-    }
-    r.optional("units", s.units);
-    unitScale(s.units, file + ": " + r.childPath("units"));
-  } else {
-    s.rig = r.required<std::string>("rig");
-    const auto rigs = drivers::proceduralRigNames();
-    if (std::find(rigs.begin(), rigs.end(), s.rig) == rigs.end()) {
-      r.fail("rig", "is '" + s.rig + "' (valid: humanoid, hand)");
-    }
-    s.action = r.required<std::string>("action");
-    const auto actions = drivers::proceduralActionNames(s.rig);
-    if (std::find(actions.begin(), actions.end(), s.action) == actions.end()) {
-      std::string valid;
-      for (const auto& a : actions) valid += (valid.empty() ? "" : ", ") + a;
-      r.fail("action",
-             "is '" + s.action + "', not an action of rig '" + s.rig + "' (valid: " + valid + ")");
-    }
-    try {
-      readRigAction(r, s);
-    } catch (const ConfigError& e) {
-      const std::string what = e.what();
-      if (what.starts_with(file + ": ")) throw;
-      throw ConfigError(file + ": " + what);
-    }
-  }
-  readTransform(r.object("transform"), s.transform);
-  r.optional("speed_factor", s.speed_factor);
-  const auto optionalSeconds = [&r](const char* key, std::optional<double>& out) {
-    double v = 0.0;
-    const bool given = r.has(key);
-    r.optional(key, v);  // also lists the key among the known ones in messages
-    if (given) out = v;
-  };
-  optionalSeconds("start_seconds", s.start_seconds);
-  optionalSeconds("end_seconds", s.end_seconds);
-  r.optional("loop", s.loop);
-  r.optional("bilateral", s.bilateral);
-  r.optional("particle_count", d.particle_count);
-}
-
 DriverSpec readDriver(ObjectReader r, const std::filesystem::path& sceneDir,
                       const std::string& file) {
   DriverSpec d;
@@ -383,7 +255,7 @@ DriverSpec readDriver(ObjectReader r, const std::filesystem::path& sceneDir,
   } else if (d.type == "sph") {
     readSphDriver(r, d, sceneDir, file);
   } else if (d.type == "skinned") {
-    readSkinnedDriver(r, d, sceneDir, file);
+    detail::readSkinnedDriver(r, d, sceneDir, file);
   } else {
     r.fail("type", "is '" + d.type + "' (valid: rigid, replay, sph, skinned)");
   }
@@ -422,74 +294,6 @@ std::vector<drivers::RigidKeyframe> rigidKeyframes(const std::vector<KeyframeSpe
     out.push_back(key);
   }
   return out;
-}
-
-drivers::SkinnedDriverSettings skinnedDriverSettings(const DriverSpec& spec) {
-  const SkinnedSpec& s = spec.skinned;
-  drivers::SkinnedDriverSettings out;
-  out.clip = s.clip;
-  out.clip_index = s.clip_index;
-  out.speed_factor = s.speed_factor;
-  out.start_seconds = s.start_seconds;
-  out.end_seconds = s.end_seconds;
-  out.world_from_model = s.transform.matrix();
-  out.world_from_model.scale(static_cast<float>(unitScale(s.units, "units")));
-  out.particle_count = spec.particle_count;
-  out.bilateral = s.bilateral;
-  out.loop = s.loop;
-  return out;
-}
-
-drivers::SkinnedModel skinnedModel(const DriverSpec& spec, const TriangleMesh& object,
-                                   const std::string& where) {
-  const SkinnedSpec& s = spec.skinned;
-  // Messages of the loader and the placement helpers name neither the scene nor the driver.
-  const auto within = [&where](const std::string& what) {
-    return what.starts_with(where) ? what : where + ": " + what;
-  };
-  const auto check = [&](const auto& action) {
-    try {
-      action.validate(where);
-    } catch (const ConfigError& e) {
-      throw ConfigError(std::string(e.what()) +
-                        (s.from_object ? " (derived from the object)" : ""));
-    }
-  };
-  try {
-    if (s.rig.empty()) return drivers::loadSkinnedModel(spec.file.string());
-    // Rig clips are authored at 1x: the driver's speed_factor plays them faster, which gives
-    // the same poses as an action authored with that speed factor (procedural_rig_test).
-    // Derived parameters are validated with `where` as their path: "file: /drivers/1/...".
-    if (s.action == "sit_down") {
-      const auto a = s.from_object
-                         ? drivers::sitDownFromObject(object, s.sit_down, !s.facing_given, "object")
-                         : s.sit_down;
-      check(a);
-      return drivers::humanoidSitDown(a);
-    }
-    if (s.action == "lie_down") {
-      const auto a =
-          s.from_object ? drivers::lieDownFromObject(object, s.lie_down, "object") : s.lie_down;
-      check(a);
-      return drivers::humanoidLieDown(a);
-    }
-    if (s.action == "walk") {
-      const auto a = s.from_object ? drivers::walkFromObject(object, s.walk) : s.walk;
-      check(a);
-      return drivers::humanoidWalk(a);
-    }
-    const auto a = s.from_object ? drivers::graspFromObject(object, s.grasp) : s.grasp;
-    check(a);
-    // Fingers always stop at the object's real surface.
-    return drivers::handGrasp(
-        s.action == "top_grasp" ? drivers::GraspKind::Top : drivers::GraspKind::Side, a, &object);
-  } catch (const ConfigError& e) {
-    throw ConfigError(within(e.what()));
-  } catch (const DataError& e) {
-    throw DataError(within(e.what()));
-  } catch (const IoError& e) {
-    throw IoError(within(e.what()));
-  }
 }
 
 Affine3f TransformSpec::matrix() const {

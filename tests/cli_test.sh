@@ -50,5 +50,64 @@ expect_error "incomparable signatures" "bins differs" compare "$out/t1/signature
 expect_error "bad weights" "--weights" compare "$out/t1/signature.sig" "$out/t1/signature.sig" --weights speed=2
 expect_error "garbage signature" "not valid JSON" info "$out/err"
 
+expect_error "saliency of a missing scene" "no such scene file" saliency "$out/nope.json" -o "$out/x"
+
+# Saliency: a PLY whose vertices carry the saliency. The writer (core savePly, see
+# docs/saliency.md) names the per-vertex value `scalar`, next to its viridis RGB.
+"$bin" saliency sweep_chair -o "$out/sal" -q --no-visuals > /dev/null 2> "$out/err"
+check "saliency exits 0" test $? -eq 0
+check "saliency writes saliency.ply" test -s "$out/sal/saliency.ply"
+check "saliency writes saliency.vtk" test -s "$out/sal/saliency.vtk"
+ply_vertex_has() {  # ply_vertex_has FILE PROPERTY: the header's vertex element lists it
+  head -c 4096 "$1" | tr -d '\r' | awk -v p="$2" '/^element vertex/ { v = 1; next }
+    /^element/ { v = 0 } v && $1 == "property" && $NF == p { f = 1 } /^end_header/ { exit !f }'
+}
+check "saliency.ply has a vertex property for the saliency" ply_vertex_has "$out/sal/saliency.ply" scalar
+check "saliency.ply has vertex colours" ply_vertex_has "$out/sal/saliency.ply" red
+
+# Correspondence of the sweep on two chairs (the library one and another seed of the family).
+sed 's/"builtin:chair"/"builtin:chair?seed=2"/' "$scenes_dir/sweep_chair.json" > "$out/chair2.json"
+"$bin" correspond sweep_chair "$out/chair2.json" -o "$out/cor" -q > /dev/null 2> "$out/err"
+check "correspond exits 0" test $? -eq 0
+for f in a_saliency.ply b_saliency.ply a_regions.ply b_regions.ply regions.csv; do
+  check "correspond writes $f" test -s "$out/cor/$f"
+done
+expect_error "correspond with a bad grid" "grid" correspond sweep_chair "$out/chair2.json" -o "$out/x" --grid 0
+
+# A tiny dataset on the sweep_chair template (two chairs share a label, so retrieval has
+# queries), then the analysis commands on it. --objects takes one value per flag.
+objects=(--objects builtin:box --objects 'builtin:chair?seed=1' --objects 'builtin:chair?seed=2')
+"$bin" dataset --scene sweep_chair "${objects[@]}" -o "$out/ds" -q > /dev/null 2> "$out/err"
+check "dataset exits 0" test $? -eq 0
+check "dataset writes index.jsonl" test "$(grep -c '"status":"done"' "$out/ds/index.jsonl")" -eq 3
+check "dataset writes dataset.json" test -s "$out/ds/dataset.json"
+"$bin" retrieve "$out/ds" -q > /dev/null 2> "$out/err"
+check "retrieve exits 0" test $? -eq 0
+for f in map.csv pr_curve.csv pr_curve.svg; do check "retrieve writes $f" test -s "$out/ds/analysis/$f"; done
+"$bin" embed "$out/ds" -o "$out/emb" -q > /dev/null 2> "$out/err"
+check "embed exits 0" test $? -eq 0
+for f in embedding.csv embedding.svg distances.svg class_ratio.csv; do check "embed writes $f" test -s "$out/emb/$f"; done
+"$bin" predict "$out/ds" -o "$out/pred" -q > /dev/null 2> "$out/err"
+check "predict exits 0" test $? -eq 0
+for f in predict.csv predict.svg; do check "predict writes $f" test -s "$out/pred/$f"; done
+expect_error "retrieve of a folder without index" "index.jsonl" retrieve "$out/sal"
+expect_error "bad shard" "--shard" dataset --scene sweep_chair --objects builtin:box --shard 2/2 -o "$out/x"
+
+# Two shards merged give the unsharded index byte for byte.
+for k in 0 1; do
+  "$bin" dataset --scene sweep_chair "${objects[@]}" --shard $k/2 -o "$out/sh$k" -q > /dev/null 2> "$out/err"
+  check "dataset shard $k/2 exits 0" test $? -eq 0
+done
+"$bin" dataset merge "$out/sh0" "$out/sh1" -o "$out/merged" -q > /dev/null 2> "$out/err"
+check "dataset merge exits 0" test $? -eq 0
+check "merged index equals the unsharded one" cmp -s "$out/ds/index.jsonl" "$out/merged/index.jsonl"
+
+# A skinned scene (procedural humanoid walking over a floor).
+"$bin" run walk_floor -o "$out/walk" -q --no-visuals > /dev/null 2> "$out/err"
+check "run walk_floor exits 0" test $? -eq 0
+check "run walk_floor writes a signature" test -s "$out/walk/signature.sig"
+printf '{"object": {"mesh": "builtin:floor"}, "drivers": [{"type": "skinned", "rig": "humanoid", "action": "jump"}]}' > "$out/jump.json"
+expect_error "unknown rig action" "/drivers/0/action" run "$out/jump.json" -o "$out/x"
+
 echo "$passed passed, $fail failed"
 test $fail -eq 0

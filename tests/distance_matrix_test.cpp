@@ -6,32 +6,14 @@
 #include <cstring>
 
 #include "core/error.h"
-#include "core/random.h"
+#include "landscape_test_util.h"
 
 namespace il::landscape {
 namespace {
 
-Signature randomSignature(std::uint64_t seed, int bins = 8, int spans = 3) {
-  Rng rng(seed);
-  Signature s;
-  s.settings.bins = bins;
-  s.settings.time_spans = spans;
-  s.spans.resize(spans);
-  for (auto& span : s.spans) {
-    span.active_sensors = 3;
-    for (auto& h : span.histograms) {
-      h.resize(bins);
-      double sum = 0;
-      for (auto& v : h) sum += v = rng.uniform();
-      for (auto& v : h) v /= sum;
-    }
-  }
-  return s;
-}
-
 std::vector<Signature> randomSignatures(std::size_t n) {
   std::vector<Signature> s;
-  for (std::size_t i = 0; i < n; ++i) s.push_back(randomSignature(100 + i));
+  for (std::size_t i = 0; i < n; ++i) s.push_back(il::testing::randomSignature(100 + i, 8, 3));
   return s;
 }
 

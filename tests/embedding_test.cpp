@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/random.h"
+#include "landscape_test_util.h"
 
 namespace il::landscape {
 namespace {
@@ -76,15 +77,16 @@ TEST(ClassicalMds, RejectsBadInput) {
 
 TEST(ClassDistanceRatios, MatchesHandComputedValues) {
   // a = {0, 1}, b = {2, 3}, item 4 unlabelled (ignored).
-  DistanceMatrix d(5);
-  auto set = [&](int i, int j, double v) { d(i, j) = d(j, i) = v; };
-  set(0, 1, 1);
-  set(2, 3, 2);
-  set(0, 2, 4);
-  set(0, 3, 6);
-  set(1, 2, 8);
-  set(1, 3, 10);
-  for (int i = 0; i < 4; ++i) set(i, 4, 100);
+  const DistanceMatrix d = il::testing::symmetricDistances(5, {{0, 1, 1},
+                                                               {2, 3, 2},
+                                                               {0, 2, 4},
+                                                               {0, 3, 6},
+                                                               {1, 2, 8},
+                                                               {1, 3, 10},
+                                                               {0, 4, 100},
+                                                               {1, 4, 100},
+                                                               {2, 4, 100},
+                                                               {3, 4, 100}});
   const std::vector<std::string> labels{"a", "a", "b", "b", ""};
   const DistanceRatios r = classDistanceRatios(d, labels);
   ASSERT_EQ(r.classes.size(), 2u);

@@ -1,12 +1,19 @@
 #pragma once
-// Shared fixtures for landscape tests: synthetic flows sampled at cell centres.
+// Shared fixtures for landscape tests: synthetic flows sampled at cell centres, random
+// signatures and hand-written distance matrices.
 
+#include <cstdint>
 #include <functional>
+#include <initializer_list>
+#include <tuple>
 #include <vector>
 
 #include "core/particle_view.h"
+#include "core/random.h"
+#include "landscape/distance_matrix.h"
 #include "landscape/recorder.h"
 #include "landscape/sensor_field.h"
+#include "landscape/signature.h"
 
 namespace il::testing {
 
@@ -35,6 +42,36 @@ inline Particles gridParticles(const Aabb& box, int res,
         p.add(id++, x, flow(x));
       }
   return p;
+}
+
+/// @brief A signature with default settings except `bins` and `time_spans`, whose every span
+/// holds random unit-sum histograms (seeded, so tests are reproducible). Spans are drawn
+/// independently, not as true prefixes: distance code must not assume they nest.
+inline landscape::Signature randomSignature(std::uint64_t seed, int bins = 8, int spans = 2) {
+  Rng rng(seed);
+  landscape::Signature s;
+  s.settings.bins = bins;
+  s.settings.time_spans = spans;
+  s.spans.resize(spans);
+  for (auto& span : s.spans) {
+    span.active_sensors = 3;  // any non-zero count: the span is not empty
+    for (auto& h : span.histograms) {
+      h.resize(bins);
+      double sum = 0;
+      for (auto& v : h) sum += v = rng.uniform();
+      for (auto& v : h) v /= sum;
+    }
+  }
+  return s;
+}
+
+/// A symmetric n x n distance matrix, zero on the diagonal and at every pair not listed;
+/// each (i, j, d) sets both d(i, j) and d(j, i).
+inline landscape::DistanceMatrix symmetricDistances(
+    std::size_t n, std::initializer_list<std::tuple<std::size_t, std::size_t, double>> pairs) {
+  landscape::DistanceMatrix d(n);
+  for (const auto& [i, j, v] : pairs) d(i, j) = d(j, i) = v;
+  return d;
 }
 
 }  // namespace il::testing

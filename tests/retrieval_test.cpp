@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "landscape_test_util.h"
 
 namespace il::landscape {
 namespace {
@@ -69,14 +70,8 @@ TEST(Retrieval, RawCurveOfOneQuery) {
 
 TEST(Retrieval, SingletonAndUnlabelledItemsAreDistractorsOnly) {
   // Items: 0 a, 1 a, 2 c (alone), 3 "" (unlabelled). For q0 the order is 2, 3, 1: AP = 1/3.
-  DistanceMatrix d(4);
-  auto set = [&](int i, int j, double v) { d(i, j) = d(j, i) = v; };
-  set(0, 1, 3);
-  set(0, 2, 1);
-  set(0, 3, 2);
-  set(1, 2, 1);
-  set(1, 3, 2);
-  set(2, 3, 5);
+  const DistanceMatrix d = il::testing::symmetricDistances(
+      4, {{0, 1, 3}, {0, 2, 1}, {0, 3, 2}, {1, 2, 1}, {1, 3, 2}, {2, 3, 5}});
   const std::vector<std::string> labels{"a", "a", "c", ""};
   const RetrievalEvaluation r = evaluateRetrieval(d, labels);
   EXPECT_NEAR(r.average_precision[0], 1.0 / 3, 1e-15);

@@ -5,28 +5,12 @@
 #include <cmath>
 
 #include "core/error.h"
-#include "core/random.h"
+#include "landscape_test_util.h"
 
 namespace il::landscape {
 namespace {
 
-Signature randomSignature(std::uint64_t seed, int bins = 8, int spans = 2) {
-  Rng rng(seed);
-  Signature s;
-  s.settings.bins = bins;
-  s.settings.time_spans = spans;
-  s.spans.resize(spans);
-  for (auto& span : s.spans) {
-    span.active_sensors = 5;
-    for (auto& h : span.histograms) {
-      h.resize(bins);
-      double sum = 0;
-      for (auto& v : h) sum += v = rng.uniform();
-      for (auto& v : h) v /= sum;
-    }
-  }
-  return s;
-}
+using il::testing::randomSignature;
 
 TEST(Bhattacharyya, MatchesHandComputedValues) {
   EXPECT_DOUBLE_EQ(bhattacharyyaDistance({0.5, 0.5}, {0.5, 0.5}), 0.0);

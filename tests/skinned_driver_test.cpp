@@ -4,40 +4,27 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
-#include <numbers>
 #include <utility>
 #include <vector>
 
 #include "core/error.h"
+#include "skinning_test_util.h"
 
 using namespace il;
 using namespace il::drivers;
 
 namespace {
 
-constexpr float kPi = std::numbers::pi_v<float>;
+using il::testing::kPi;
 
 /// A box [-0.5,0.5]^2 x [0,2] made of two stacked cubes (12 vertices), lower half on joint
 /// "base" at the origin, upper half on joint "top" (child of base, at z = 1). Clips:
 /// 0 "turn": top turns about z by 90 deg in 1 s (slerp: constant angular velocity);
 /// 1 "slide": base translates by (1, 2, 3) in 1 s; 2 "still": constant keys.
 SkinnedModel boxModel() {
-  SkinnedModel m;
-  m.source = "box";
-  for (int level = 0; level < 3; ++level) {
-    const float z = static_cast<float>(level);
-    m.bind_mesh.vertices.push_back(Vec3f(-0.5f, -0.5f, z));
-    m.bind_mesh.vertices.push_back(Vec3f(0.5f, -0.5f, z));
-    m.bind_mesh.vertices.push_back(Vec3f(0.5f, 0.5f, z));
-    m.bind_mesh.vertices.push_back(Vec3f(-0.5f, 0.5f, z));
-  }
-  for (std::uint32_t level = 0; level < 2; ++level) {
-    for (std::uint32_t k = 0; k < 4; ++k) {
-      const std::uint32_t a = 4 * level + k, b = 4 * level + (k + 1) % 4;
-      m.bind_mesh.triangles.push_back({a, b, b + 4});
-      m.bind_mesh.triangles.push_back({a, b + 4, a + 4});
-    }
-  }
+  SkinnedModel m = il::testing::tubeModel(
+      "box", 3, [](int level) { return Vec3f(0, 0, static_cast<float>(level)); }, Vec3f(0.5f, 0, 0),
+      Vec3f(0, 0.5f, 0));
   m.bind_mesh.triangles.push_back({0, 2, 1});
   m.bind_mesh.triangles.push_back({0, 3, 2});
   m.bind_mesh.triangles.push_back({8, 9, 10});

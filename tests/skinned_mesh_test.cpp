@@ -4,41 +4,30 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
-#include <numbers>
 
 #include "core/error.h"
 #include "core/random.h"
+#include "skinning_test_util.h"
 
 using namespace il;
 using namespace il::drivers;
 
 namespace {
 
-constexpr float kPi = std::numbers::pi_v<float>;
+using il::testing::kPi;
 
 /// A strip along x from 0 to 3 (rings of 4 vertices) with a 3-joint chain at x = 0, 1, 2;
 /// vertices blend the two joints around them with smooth weights, so most vertices have two
 /// influences. Joint 2 (the tip) is a leaf.
 SkinnedModel strip() {
-  SkinnedModel m;
-  m.source = "strip";
   const int rings = 31;
-  for (int r = 0; r < rings; ++r) {
-    const float x = 3.f * r / (rings - 1);
-    m.bind_mesh.vertices.push_back(Vec3f(x, 0.1f, 0.1f));
-    m.bind_mesh.vertices.push_back(Vec3f(x, -0.1f, 0.1f));
-    m.bind_mesh.vertices.push_back(Vec3f(x, -0.1f, -0.1f));
-    m.bind_mesh.vertices.push_back(Vec3f(x, 0.1f, -0.1f));
-  }
-  for (std::uint32_t r = 0; r + 1 < rings; ++r) {
-    for (std::uint32_t k = 0; k < 4; ++k) {
-      const std::uint32_t a = 4 * r + k, b = 4 * r + (k + 1) % 4;
-      m.bind_mesh.triangles.push_back({a, b, b + 4});
-      m.bind_mesh.triangles.push_back({a, b + 4, a + 4});
-    }
-  }
+  // Ring corners (x, ±0.1, ±0.1) starting at (x, 0.1, 0.1): the tip test below relies on it.
+  SkinnedModel m = il::testing::tubeModel(
+      "strip", rings, [](int r) { return Vec3f(3.f * r / (rings - 1), 0, 0); }, Vec3f(0, -0.1f, 0),
+      Vec3f(0, 0, -0.1f));
   for (int j = 0; j < 3; ++j) {
-    Joint joint{"j" + std::to_string(j), j - 1, {}, Affine3f::Identity()};
+    // (std::string("j") += ...: "j" + to_string trips GCC 12's false -Wrestrict here)
+    Joint joint{std::string("j") += std::to_string(j), j - 1, {}, Affine3f::Identity()};
     joint.bind_local.translation = Vec3f(j == 0 ? 0.f : 1.f, 0, 0);
     m.skeleton.joints.push_back(joint);
   }
