@@ -180,8 +180,9 @@ void registerDatasetCommands(CommandSet& commands) {
   ds->add_option("spec", a->spec, "Dataset spec file (template, objects, labels, variants)");
   ds->add_option("--scene", a->scene, "Template scene file or library scene name");
   ds->add_option("--objects", a->objects,
-                 "Objects: glob ('meshes/**/*.obj'), file, or builtin:<name>; repeatable")
-      ->allow_extra_args(false);
+                 "Objects: globs ('meshes/**/*.obj'), files or builtin:<name>; several may "
+                 "follow one --objects (an unquoted shell glob works too), and it repeats")
+      ->allow_extra_args(true);
   ds->add_option("--labels", a->labels, "CSV object,label (paths relative to the CSV)");
   ds->add_option("--variants", a->variants,
                  "Arrangement variants, comma-separated: rot_090, tilt_x_030, tilt_y_030, "
