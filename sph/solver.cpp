@@ -257,7 +257,7 @@ double Solver::chooseTimeStep(double limit) {
   if (vmax > 0) dt = std::min(dt, settings_.cfl_factor * 0.4 * 2.0 * radius_ / vmax);
   // lastDt_ of the first step is the free-fall estimate (see initialTimeStep).
   if (steps_ > 0)
-    dt = std::min(dt, settings_.max_time_step_growth * lastDt_);
+    dt = std::min(dt, settings_.max_time_step_growth * lastFreeDt_);
   else
     dt = std::min(dt, lastDt_);
   dt = std::min(dt, pressure_->maxTimeStepSeconds(context()));
@@ -267,6 +267,7 @@ double Solver::chooseTimeStep(double limit) {
        << settings_.min_time_step_seconds << " (max speed " << vmax << " m/s)";
     fail(os.str(), best.index);
   }
+  lastFreeDt_ = dt;
   return std::min(dt, limit);
 }
 

@@ -174,6 +174,9 @@ class Solver {
   bool boundaryDirty_ = true;
 
   double time_ = 0, lastDt_ = 0;
+  // The last step's size before it was cut to land on an advance() target: the growth
+  // limit starts from it, so a sliver step at a frame end does not throttle the next frame.
+  double lastFreeDt_ = 0;
   std::uint64_t steps_ = 0;
   StepStats stats_;
 };

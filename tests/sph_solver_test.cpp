@@ -98,6 +98,19 @@ TEST(Solver, AdvanceEndsExactlyAndCallsBack) {
   EXPECT_DOUBLE_EQ(solver.timeSeconds(), 0.05);
 }
 
+// A step cut short to land on an advance() target (a sliver at a frame end) must not
+// throttle the next steps through the growth limit: before the fix, a 1e-8 s sliver allowed
+// at most 2e-8 s next, below min_time_step_seconds, and the run stopped.
+TEST(Solver, SliverStepAtAFrameEndDoesNotThrottleTheNextFrame) {
+  Solver solver(smallSettings());
+  solver.addBoundary(makeBoxMesh(Aabb(Vec3f(0, 0, 0), Vec3f(0.2f, 0.2f, 0.3f))), "tank");
+  solver.addFluidBlock(Aabb(Vec3f(0, 0, 0), Vec3f(0.1f, 0.1f, 0.1f)), Vec3f::Zero());
+  solver.advance(0.01);
+  EXPECT_EQ(solver.advance(1e-8), 1u);
+  ASSERT_NO_THROW(solver.advance(0.01));
+  EXPECT_GT(solver.lastStats().timeStepSeconds, 1e-4);
+}
+
 // A pressure solver that does nothing: isolates the leak guard from the pressure coupling
 // (Akinci walls alone already stop a single particle at these speeds).
 class NoPressure final : public PressureSolver {
