@@ -40,12 +40,18 @@ class CubicSplineKernel {
   /// Gradient with respect to x_i of W(x_i - x_j), r = x_i - x_j; units 1/m^4.
   Vec3f gradW(const Vec3f& r) const { return gradW(r, r.norm()); }
   /// gradW with |r| already known (saves the square root when W is evaluated too).
-  Vec3f gradW(const Vec3f& r, float rl) const {
+  Vec3f gradW(const Vec3f& r, float rl) const { return gradScale(rl) * r; }
+  /// The scalar f(|r|) with gradW(r) = f r exactly (bit for bit), units 1/m^5: solvers
+  /// store it per pair instead of the 3-vector and rebuild gradW from the positions.
+  /// (Division-free forms, q = r * (1/h) and (l/h^2) (3q - 2), were tried: they change
+  /// the last bit of the kernel values, and the DFSPH hydrostatic validation sits so close
+  /// to its 5 % bound that such a perturbation alone moved it from 4.96 % to 6.1 %.)
+  float gradScale(float rl) const {
     const float q = rl / h_;
     // At r = 0 the gradient is zero by symmetry; dividing by rl there would give NaN.
-    if (q >= 1.f || rl < 1e-9f) return Vec3f::Zero();
+    if (q >= 1.f || rl < 1e-9f) return 0.f;
     const float s = q <= 0.5f ? l_ * q * (3.f * q - 2.f) : -l_ * (1.f - q) * (1.f - q);
-    return (s / (rl * h_)) * r;
+    return s / (rl * h_);
   }
 
  private:
@@ -76,11 +82,13 @@ class WendlandC2Kernel {
   /// dW/dr r/|r| = -210/(pi h^5) (1-q)^3 r: smooth at r = 0, no division needed.
   Vec3f gradW(const Vec3f& r) const { return gradW(r, r.norm()); }
   /// gradW with |r| already known (saves the square root when W is evaluated too).
-  Vec3f gradW(const Vec3f& r, float rl) const {
+  Vec3f gradW(const Vec3f& r, float rl) const { return gradScale(rl) * r; }
+  /// The scalar f(|r|) with gradW(r) = f r exactly, units 1/m^5.
+  float gradScale(float rl) const {
     const float q = rl / h_;
-    if (q >= 1.f) return Vec3f::Zero();
+    if (q >= 1.f) return 0.f;
     const float f = 1.f - q;
-    return (g_ * f * f * f) * r;
+    return g_ * f * f * f;
   }
 
  private:
@@ -90,7 +98,7 @@ class WendlandC2Kernel {
 /// @brief A kernel chosen by name at run time ("cubic_spline" or "wendland_c2").
 ///
 /// The switch costs one predictable branch; the solver evaluates kernels once per
-/// neighbour pair per step and stores the values, so this is not on the iteration path.
+/// neighbour pair per step and stores W and gradScale, so this is not on the iteration path.
 class Kernel {
  public:
   enum class Type { CubicSpline, WendlandC2 };
@@ -111,6 +119,10 @@ class Kernel {
   /// gradW with |r| already known, the same value as gradW(r).
   Vec3f gradW(const Vec3f& r, float rl) const {
     return type_ == Type::CubicSpline ? cubic_.gradW(r, rl) : wendland_.gradW(r, rl);
+  }
+  /// f(|r|) with gradW(r) = f r bit for bit (1/m^5), see CubicSplineKernel::gradScale.
+  float gradScale(float rl) const {
+    return type_ == Type::CubicSpline ? cubic_.gradScale(rl) : wendland_.gradScale(rl);
   }
 
  private:

@@ -29,7 +29,7 @@ constexpr std::size_t kQueryChunk = 2048;
 
 }  // namespace
 
-void NeighborGrid::build(std::span<const Vec3f> points, float cellSizeMetres) {
+void NeighborGrid::build(std::span<const Vec3f> points, float cellSizeMetres, bool markReach) {
   if (!(cellSizeMetres > 0.f) || !std::isfinite(cellSizeMetres))
     throw ConfigError("NeighborGrid: cell size must be positive, got " +
                       std::to_string(cellSizeMetres));
@@ -38,6 +38,7 @@ void NeighborGrid::build(std::span<const Vec3f> points, float cellSizeMetres) {
   sortedIndex_.resize(n);
   sortedPoints_.resize(n);
   cellOfPoint_.resize(n);
+  reach_.clear();
   if (n == 0) {
     cellStart_.assign(1, 0);
     dims_.setZero();
@@ -112,22 +113,64 @@ void NeighborGrid::build(std::span<const Vec3f> points, float cellSizeMetres) {
   tbb::parallel_for(Range(0, n), [&](const Range& r) {
     for (std::size_t k = r.begin(); k != r.end(); ++k) sortedPoints_[k] = points[sortedIndex_[k]];
   });
+  if (markReach) markReachableCells();
+}
+
+void NeighborGrid::markReachableCells() {
+  // A point closer than the radius R to a query lies at most ceil(R / cell) cells away from
+  // the query's cell along each axis (also for a query outside the grid, whose cell is
+  // clamped towards the points); one more cell covers the rounding of the cell
+  // coordinates. So: occupancy dilated by that many cells per axis, one axis after the
+  // other, each as a running window count over a line of cells.
+  const int reach = int(std::ceil(maxRadius_ / cell_)) + 1;
+  const std::size_t nx = dims_.x(), ny = dims_.y(), nz = dims_.z(), cells = nx * ny * nz;
+  std::vector<std::uint8_t> a(cells), b(cells);
+  tbb::parallel_for(Range(0, cells, 4096), [&](const Range& r) {
+    for (std::size_t c = r.begin(); c != r.end(); ++c)
+      a[c] = cellStart_[c + 1] > cellStart_[c] ? 1 : 0;
+  });
+  // Dilates `in` into `out` along the axis with `len` cells spaced `stride` apart; `lines`
+  // enumerates the first cell of every line.
+  const auto dilate = [&](const std::vector<std::uint8_t>& in, std::vector<std::uint8_t>& out,
+                          std::size_t len, std::size_t stride, std::size_t lineCount,
+                          auto firstOfLine) {
+    tbb::parallel_for(Range(0, lineCount, 64), [&](const Range& r) {
+      for (std::size_t line = r.begin(); line != r.end(); ++line) {
+        const std::size_t base = firstOfLine(line);
+        int count = 0;  // occupied cells in [i - reach, i + reach]
+        for (std::size_t i = 0; i < std::min<std::size_t>(reach, len); ++i)
+          count += in[base + i * stride];
+        for (std::size_t i = 0; i < len; ++i) {
+          if (i + reach < len) count += in[base + (i + reach) * stride];
+          if (i >= std::size_t(reach) + 1) count -= in[base + (i - reach - 1) * stride];
+          out[base + i * stride] = count > 0 ? 1 : 0;
+        }
+      }
+    });
+  };
+  dilate(a, b, nx, 1, ny * nz, [&](std::size_t l) { return l * nx; });
+  dilate(b, a, ny, nx, nx * nz, [&](std::size_t l) { return (l / nx) * nx * ny + l % nx; });
+  dilate(a, b, nz, nx * ny, nx * ny, [&](std::size_t l) { return l; });
+  reach_ = std::move(b);
 }
 
 void NeighborGrid::query(std::span<const Vec3f> queries, float radiusMetres, NeighborLists& out,
-                         bool excludeSelf) const {
+                         bool excludeSelf, std::vector<float>* squaredDistances) const {
   if (!(radiusMetres <= maxRadius_ * (1.f + 1e-6f)))
     throw ConfigError("NeighborGrid::query: radius " + std::to_string(radiusMetres) +
                       " exceeds the grid's build radius " + std::to_string(maxRadius_));
   const std::size_t m = queries.size();
   out.offsets.assign(m + 1, 0);
   out.indices.clear();
+  if (squaredDistances) squaredDistances->clear();
   if (m == 0 || sortedPoints_.empty()) return;
+  const bool withDistances = squaredDistances != nullptr;
   const float r2 = radiusMetres * radiusMetres;
   const std::size_t chunks = (m + kQueryChunk - 1) / kQueryChunk;
   // Staging rows without zero-filling them first (every slot read back was written).
   struct Staged {
     std::unique_ptr<std::uint32_t[]> data;
+    std::unique_ptr<float[]> d2;  // squared distances, when asked for
     std::size_t capacity = 0, used = 0;
   };
   std::vector<Staged> staged(chunks);
@@ -135,28 +178,51 @@ void NeighborGrid::query(std::span<const Vec3f> queries, float radiusMetres, Nei
   const float rc = radiusMetres * invCell_, rc2 = rc * rc;
   const float big = float(dims_.maxCoeff() + 2);
   tbb::parallel_for(Range(0, chunks, 1), [&](const Range& cr) {
+    // Locals, not members or captures: the stores into the row buffers are unsigned ints,
+    // which may alias dims_ (int) and would make the compiler reload them in the row loop.
+    const std::uint32_t* cellStart = cellStart_.data();
+    const std::uint32_t* sortedIndex = sortedIndex_.data();
+    const Vec3f* sortedPoints = sortedPoints_.data();
+    const std::uint8_t* reach = reach_.empty() ? nullptr : reach_.data();
+    const Vec3f origin = origin_;
+    const float invCell = invCell_, r2l = r2, rcl = rc, rc2l = rc2, bigl = big;
+    const int dimX = dims_.x(), dimY = dims_.y(), dimZ = dims_.z();
+    const std::size_t nxl = nx, nyl = ny;
     for (std::size_t chunk = cr.begin(); chunk != cr.end(); ++chunk) {
       Staged& buf = staged[chunk];
       buf.capacity = kQueryChunk * 48;
       buf.data = std::make_unique_for_overwrite<std::uint32_t[]>(buf.capacity);
+      if (withDistances) buf.d2 = std::make_unique_for_overwrite<float[]>(buf.capacity);
       std::size_t used = 0;
       const std::size_t end = std::min(m, (chunk + 1) * kQueryChunk);
       for (std::size_t i = chunk * kQueryChunk; i < end; ++i) {
         const Vec3f q = queries[i];
         const std::size_t before = used;
         const std::uint32_t self = excludeSelf ? std::uint32_t(i) : UINT32_MAX;
+        if (q.allFinite() && reach) {
+          const Eigen::Vector3i c = ((q - origin) * invCell)
+                                        .cwiseMax(-1.f)
+                                        .cwiseMin(bigl)
+                                        .cast<int>()
+                                        .cwiseMax(0)
+                                        .cwiseMin(Eigen::Vector3i(dimX - 1, dimY - 1, dimZ - 1));
+          if (!reach[(std::size_t(c.z()) * nyl + c.y()) * nxl + c.x()]) {
+            out.offsets[i + 1] = 0;
+            continue;  // no point within the radius of this cell
+          }
+        }
         if (q.allFinite()) {
           // Everything in cell units. Clamping to [-2, big] keeps far-away queries from
           // overflowing the int conversion, and makes int(v + 2) - 2 a floor (std::floor
           // is a library call without SSE4.1, and this runs 25 times per query).
-          const Vec3f g = ((q - origin_) * invCell_).cwiseMax(-2.f).cwiseMin(big);
+          const Vec3f g = ((q - origin) * invCell).cwiseMax(-2.f).cwiseMin(bigl);
           auto fl = [](float v) { return int(v + 2.f) - 2; };
-          const int z0 = std::max(fl(g.z() - rc), 0), z1 = std::min(fl(g.z() + rc), dims_.z() - 1);
-          const int y0 = std::max(fl(g.y() - rc), 0), y1 = std::min(fl(g.y() + rc), dims_.y() - 1);
+          const int z0 = std::max(fl(g.z() - rcl), 0), z1 = std::min(fl(g.z() + rcl), dimZ - 1);
+          const int y0 = std::max(fl(g.y() - rcl), 0), y1 = std::min(fl(g.y() + rcl), dimY - 1);
           for (int z = z0; z <= z1; ++z) {
             // Distance from q to the slab of cells z (0 inside it), in cell units.
             const float gz = std::max({float(z) - g.z(), g.z() - float(z + 1), 0.f});
-            const float remZ = rc2 - gz * gz;
+            const float remZ = rc2l - gz * gz;
             if (remZ <= 0.f) continue;
             for (int y = y0; y <= y1; ++y) {
               const float gy = std::max({float(y) - g.y(), g.y() - float(y + 1), 0.f});
@@ -165,10 +231,10 @@ void NeighborGrid::query(std::span<const Vec3f> queries, float radiusMetres, Nei
               // Only the x cells the sphere reaches in this row.
               const float w = std::sqrt(rem);
               const int x0 = std::max(fl(std::max(g.x() - w, -2.f)), 0);
-              const int x1 = std::min(fl(std::min(g.x() + w, big)), dims_.x() - 1);
+              const int x1 = std::min(fl(std::min(g.x() + w, bigl)), dimX - 1);
               if (x0 > x1) continue;
-              const std::size_t row = (std::size_t(z) * ny + y) * nx;
-              const std::uint32_t kb = cellStart_[row + x0], ke = cellStart_[row + x1 + 1];
+              const std::size_t row = (std::size_t(z) * nyl + y) * nxl;
+              const std::uint32_t kb = cellStart[row + x0], ke = cellStart[row + x1 + 1];
               // Branch-free append: about half the candidates hit, at random, which a
               // branch would mispredict; write always and advance the end on a hit.
               if (buf.capacity < used + (ke - kb)) {
@@ -176,13 +242,29 @@ void NeighborGrid::query(std::span<const Vec3f> queries, float radiusMetres, Nei
                 auto bigger = std::make_unique_for_overwrite<std::uint32_t[]>(grown);
                 std::copy(buf.data.get(), buf.data.get() + used, bigger.get());
                 buf.data = std::move(bigger);
+                if (withDistances) {
+                  auto biggerD2 = std::make_unique_for_overwrite<float[]>(grown);
+                  std::copy(buf.d2.get(), buf.d2.get() + used, biggerD2.get());
+                  buf.d2 = std::move(biggerD2);
+                }
                 buf.capacity = grown;
               }
               std::uint32_t* out = buf.data.get();
-              for (std::uint32_t k = kb; k < ke; ++k) {
-                const std::uint32_t j = sortedIndex_[k];
-                out[used] = j;
-                used += ((q - sortedPoints_[k]).squaredNorm() < r2) & (j != self);
+              if (withDistances) {
+                float* outD2 = buf.d2.get();
+                for (std::uint32_t k = kb; k < ke; ++k) {
+                  const std::uint32_t j = sortedIndex[k];
+                  const float d2 = (q - sortedPoints[k]).squaredNorm();
+                  out[used] = j;
+                  outD2[used] = d2;
+                  used += (d2 < r2l) & (j != self);
+                }
+              } else {
+                for (std::uint32_t k = kb; k < ke; ++k) {
+                  const std::uint32_t j = sortedIndex[k];
+                  out[used] = j;
+                  used += ((q - sortedPoints[k]).squaredNorm() < r2l) & (j != self);
+                }
               }
             }
           }
@@ -194,17 +276,22 @@ void NeighborGrid::query(std::span<const Vec3f> queries, float radiusMetres, Nei
   });
   for (std::size_t i = 0; i < m; ++i) out.offsets[i + 1] += out.offsets[i];
   out.indices.resize(out.offsets[m]);
+  if (withDistances) squaredDistances->resize(out.offsets[m]);
   tbb::parallel_for(Range(0, chunks, 1), [&](const Range& cr) {
-    for (std::size_t chunk = cr.begin(); chunk != cr.end(); ++chunk)
-      std::copy(staged[chunk].data.get(), staged[chunk].data.get() + staged[chunk].used,
-                out.indices.begin() + out.offsets[chunk * kQueryChunk]);
+    for (std::size_t chunk = cr.begin(); chunk != cr.end(); ++chunk) {
+      const Staged& st = staged[chunk];
+      const std::size_t at = out.offsets[chunk * kQueryChunk];
+      std::copy(st.data.get(), st.data.get() + st.used, out.indices.begin() + at);
+      if (withDistances)
+        std::copy(st.d2.get(), st.d2.get() + st.used, squaredDistances->begin() + at);
+    }
   });
 }
 
 std::size_t NeighborGrid::memoryBytes() const {
   return (cellStart_.capacity() + sortedIndex_.capacity() + cellOfPoint_.capacity()) *
              sizeof(std::uint32_t) +
-         sortedPoints_.capacity() * sizeof(Vec3f);
+         sortedPoints_.capacity() * sizeof(Vec3f) + reach_.capacity();
 }
 
 NeighborLists bruteForceNeighbors(std::span<const Vec3f> queries, std::span<const Vec3f> points,

@@ -47,14 +47,21 @@ class NeighborGrid {
   /// @brief Rebuilds the grid over `points` for queries of radius up to `cellSizeMetres`
   /// (internally cells of half that size, see the class comment).
   /// The grid keeps a copy; `points` may change afterwards.
-  void build(std::span<const Vec3f> points, float cellSizeMetres);
+  /// @param markReach also mark the cells within the build radius of some point (one byte
+  /// per cell, O(cells) work): a query from an unmarked cell then returns at once. Worth it
+  /// for grids queried by other points that are mostly far away (fluid against boundary
+  /// particles); pointless for self queries.
+  void build(std::span<const Vec3f> points, float cellSizeMetres, bool markReach = false);
 
   /// @brief For every query, the indices of grid points p with |q - p|^2 < radius^2.
   /// @param radiusMetres must not exceed the build radius (`cellSizeMetres` of build).
   /// @param excludeSelf when the queries are the grid's own points: leave out j == i.
+  /// @param squaredDistances when not null, gets |q_i - p_j|^2 (m^2) per pair, parallel to
+  /// out.indices: the same bits as (q - p).squaredNorm(), so that kernel values computed
+  /// from them equal those computed from the positions, without reading p_j again.
   /// Row order: by cell (x fastest), then by point index.
   void query(std::span<const Vec3f> queries, float radiusMetres, NeighborLists& out,
-             bool excludeSelf) const;
+             bool excludeSelf, std::vector<float>* squaredDistances = nullptr) const;
 
   std::size_t pointCount() const { return sortedIndex_.size(); }
   /// Edge of the grid's cells (half the build radius unless the grid had to coarsen).
@@ -63,6 +70,8 @@ class NeighborGrid {
   std::size_t memoryBytes() const;
 
  private:
+  void markReachableCells();
+
   Vec3f origin_ = Vec3f::Zero();
   float maxRadius_ = 1.f, cell_ = 1.f, invCell_ = 1.f;
   Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
@@ -70,6 +79,7 @@ class NeighborGrid {
   std::vector<std::uint32_t> sortedIndex_;  // original index of the k-th point in cell order
   std::vector<Vec3f> sortedPoints_;
   std::vector<std::uint32_t> cellOfPoint_;  // scratch: cell of each original point
+  std::vector<std::uint8_t> reach_;         // per cell: a point within the build radius (markReach)
 };
 
 /// @brief Brute-force O(n m) reference with the same comparison as NeighborGrid::query;

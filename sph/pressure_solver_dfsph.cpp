@@ -14,6 +14,7 @@ namespace il::sph {
 namespace {
 
 using Range = tbb::blocked_range<std::size_t>;
+using Vec4f = Eigen::Vector4f;
 
 // Below this many neighbours a particle is at the free surface or in a splash, where
 // the divergence estimate is unreliable (SPlisHSPlasH uses the same bound in 3D).
@@ -32,27 +33,44 @@ double mean(std::span<const float> values) {
   return sum / double(values.size());
 }
 
+// A fluid-fluid pair loop on the padded copies. Two accumulators, because one would
+// chain every pair's add behind the previous one (4 cycles each), which bounds these loops
+// more than memory does; the split is fixed by the list, so results do not depend on
+// the thread count.
+template <class PairTerm>
+inline Vec4f sumPairs(std::uint32_t begin, std::uint32_t end, PairTerm term) {
+  Vec4f a0 = Vec4f::Zero(), a1 = Vec4f::Zero();
+  std::uint32_t k = begin;
+  for (; k + 1 < end; k += 2) {
+    a0 += term(k);
+    a1 += term(k + 1);
+  }
+  if (k < end) a0 += term(k);
+  return a0 + a1;
+}
+
+}  // namespace
+
 // sum_j V_j (v_i - v_j) . gradW_ij + sum_b V_b (v_i - v_b) . gradW_ib: the rate of change of
 // the density ratio (continuity equation), 1/s. The boundary part is
 // v_i . boundaryGrad_i - boundaryVel_i with both sums cached per step (boundary particles
 // do not move within a step), so iterations never walk the boundary lists.
-inline float densityRate(const StepContext& c, std::span<const Vec3f> boundaryGrad,
-                         std::span<const float> boundaryVel, std::size_t i) {
-  const Vec3f vi = c.velocities[i];
-  float d = 0.f;
+inline float PressureSolverDFSPH::densityRate(const StepContext& c, std::size_t i) const {
   const NeighborLists& fl = *c.fluid.lists;
   const std::uint32_t* idx = fl.indices.data();
-  const Vec3f* gradW = c.fluid.gradW.data();
+  const float* gs = c.fluid.gradScale.data();
   const float* vol = c.volumes.data();
-  const Vec3f* v = c.velocities.data();
-  for (std::uint32_t k = fl.offsets[i], e = fl.offsets[i + 1]; k < e; ++k) {
+  const Vec4f* x = x4_.data();
+  const Vec4f* v = v4_.data();
+  const Vec4f xi = x[i], vi = v[i];
+  // Component-wise V_j gs_ij (v_i - v_j) * (x_i - x_j), summed over the components at
+  // the end: gradW_ij = gs_ij (x_i - x_j).
+  const Vec4f sum = sumPairs(fl.offsets[i], fl.offsets[i + 1], [&](std::uint32_t k) {
     const std::uint32_t j = idx[k];
-    d += vol[j] * (vi - v[j]).dot(gradW[k]);
-  }
-  return d + (vi.dot(boundaryGrad[i]) - boundaryVel[i]);
+    return Vec4f((vol[j] * gs[k]) * (vi - v[j]).cwiseProduct(xi - x[j]));
+  });
+  return sum.sum() + (vi.dot(boundaryGrad_[i]) - boundaryVel_[i]);
 }
-
-}  // namespace
 
 PressureSolverDFSPH::PressureSolverDFSPH(const SolverSettings& s)
     : densityTolerance_(s.density_error_percent * 0.01),
@@ -74,6 +92,25 @@ void PressureSolverDFSPH::resize(std::size_t n) {
   kDivergence_.resize(n, 0.f);
   boundaryGrad_.resize(n);
   boundaryVel_.resize(n);
+  x4_.resize(n);
+  v4_.resize(n);
+}
+
+void PressureSolverDFSPH::loadState(const StepContext& c) {
+  tbb::parallel_for(Range(0, c.size()), [&](const Range& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const Vec3f& x = c.positions[i];
+      const Vec3f& v = c.velocities[i];
+      x4_[i] = Vec4f(x.x(), x.y(), x.z(), 0.f);
+      v4_[i] = Vec4f(v.x(), v.y(), v.z(), 0.f);
+    }
+  });
+}
+
+void PressureSolverDFSPH::storeVelocities(StepContext& c) const {
+  tbb::parallel_for(Range(0, c.size()), [&](const Range& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) c.velocities[i] = v4_[i].head<3>();
+  });
 }
 
 void PressureSolverDFSPH::remap(std::span<const std::uint32_t> oldIndexOfNew) {
@@ -90,17 +127,18 @@ std::size_t PressureSolverDFSPH::memoryBytes() const {
   return (alpha_.capacity() + source_.capacity() + k_.capacity() + kDensity_.capacity() +
           kDivergence_.capacity() + boundaryVel_.capacity()) *
              sizeof(float) +
-         boundaryGrad_.capacity() * sizeof(Vec3f);
+         (boundaryGrad_.capacity() + x4_.capacity() + v4_.capacity()) * sizeof(Vec4f);
 }
 
 void PressureSolverDFSPH::computeFactors(const StepContext& c) {
   tbb::parallel_for(Range(0, c.size()), [&](const Range& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const Vec3f xi = c.positions[i];
       Vec3f sum = Vec3f::Zero();
       float sq = 0.f;
       const NeighborLists& fl = *c.fluid.lists;
       for (std::uint32_t k = fl.offsets[i]; k < fl.offsets[i + 1]; ++k) {
-        const Vec3f g = c.volumes[fl.indices[k]] * c.fluid.gradW[k];
+        const Vec3f g = c.volumes[fl.indices[k]] * c.fluid.gradW(k, xi);
         sum += g;
         sq += g.squaredNorm();
       }
@@ -111,11 +149,11 @@ void PressureSolverDFSPH::computeFactors(const StepContext& c) {
       const NeighborLists& bl = *c.boundary.lists;
       for (std::uint32_t k = bl.offsets[i]; k < bl.offsets[i + 1]; ++k) {
         const std::uint32_t b = bl.indices[k];
-        const Vec3f g = c.boundaryVolumes[b] * c.boundary.gradW[k];
+        const Vec3f g = c.boundaryVolumes[b] * c.boundary.gradW(k, xi);
         bsum += g;
         bvel += c.boundaryVelocities[b].dot(g);
       }
-      boundaryGrad_[i] = bsum;
+      boundaryGrad_[i] = Vec4f(bsum.x(), bsum.y(), bsum.z(), 0.f);
       boundaryVel_[i] = bvel;
       sum += bsum;
       const float denom = sum.squaredNorm() + sq;
@@ -128,9 +166,9 @@ double PressureSolverDFSPH::computeDivergence(const StepContext& c, bool clampSp
   tbb::parallel_for(Range(0, c.size()), [&](const Range& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       const std::uint32_t nn = c.fluid.lists->count(i) + c.boundary.lists->count(i);
-      source_[i] = (clampSparse && nn < kMinNeighborsForDivergence)
-                       ? 0.f
-                       : std::max(0.f, densityRate(c, boundaryGrad_, boundaryVel_, i));
+      source_[i] =
+          (clampSparse && nn < kMinNeighborsForDivergence) ? 0.f : std::max(0.f, densityRate(c, i));
+      k_[i] = source_[i] * alpha_[i];  // the next iteration's stiffness, if there is one
     }
   });
   return mean(source_);
@@ -139,28 +177,32 @@ double PressureSolverDFSPH::computeDivergence(const StepContext& c, bool clampSp
 double PressureSolverDFSPH::computeDensityError(const StepContext& c, double dt) {
   const float fdt = float(dt);
   tbb::parallel_for(Range(0, c.size()), [&](const Range& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i)
-      source_[i] = std::max(
-          0.f, c.densityRatios[i] + fdt * densityRate(c, boundaryGrad_, boundaryVel_, i) - 1.f);
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      source_[i] = std::max(0.f, c.densityRatios[i] + fdt * densityRate(c, i) - 1.f);
+      k_[i] = source_[i] * alpha_[i];  // the next iteration's stiffness, if there is one
+    }
   });
   return mean(source_);
 }
 
-void PressureSolverDFSPH::applyStiffness(StepContext& c, std::span<const float> k, float scale) {
+void PressureSolverDFSPH::applyStiffness(const StepContext& c, std::span<const float> k,
+                                         float scale, float* total) {
   const NeighborLists& fl = *c.fluid.lists;
   const std::uint32_t* idx = fl.indices.data();
-  const Vec3f* gradW = c.fluid.gradW.data();
+  const float* gs = c.fluid.gradScale.data();
   const float* vol = c.volumes.data();
+  const Vec4f* x = x4_.data();
   tbb::parallel_for(Range(0, c.size()), [&](const Range& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       const float ki = k[i];
-      Vec3f dv = Vec3f::Zero();
-      for (std::uint32_t n = fl.offsets[i], e = fl.offsets[i + 1]; n < e; ++n) {
+      const Vec4f xi = x[i];
+      Vec4f dv = sumPairs(fl.offsets[i], fl.offsets[i + 1], [&](std::uint32_t n) {
         const std::uint32_t j = idx[n];
-        dv += (vol[j] * (ki + k[j])) * gradW[n];
-      }
+        return Vec4f((vol[j] * (ki + k[j]) * gs[n]) * (xi - x[j]));
+      });
       if (ki != 0.f) dv += ki * boundaryGrad_[i];
-      c.velocities[i] -= scale * dv;
+      v4_[i] -= scale * dv;
+      if (total) total[i] += ki;
     }
   });
 }
@@ -169,6 +211,7 @@ void PressureSolverDFSPH::beginStep(StepContext& c, double previousDt) {
   const std::size_t n = c.size();
   resize(n);
   computeFactors(c);
+  loadState(c);
   c.stats->divergenceIterations = 0;
   c.stats->divergenceErrorPercent = 0;
   divergenceDt_ = previousDt;
@@ -183,7 +226,7 @@ void PressureSolverDFSPH::beginStep(StepContext& c, double previousDt) {
         kDivergence_[i] = k_[i];
       }
     });
-    applyStiffness(c, k_, 1.f);
+    applyStiffness(c, k_, 1.f, nullptr);
   } else {
     std::fill(kDivergence_.begin(), kDivergence_.end(), 0.f);
   }
@@ -192,16 +235,12 @@ void PressureSolverDFSPH::beginStep(StepContext& c, double previousDt) {
   double err = computeDivergence(c, true);
   int iter = 0;
   while ((err > eta || iter < 1) && iter < maxIterations_) {
-    tbb::parallel_for(Range(0, n), [&](const Range& r) {
-      for (std::size_t i = r.begin(); i != r.end(); ++i) {
-        k_[i] = source_[i] * alpha_[i];
-        kDivergence_[i] += k_[i];
-      }
-    });
-    applyStiffness(c, k_, 1.f);
+    // k_ = source alpha was set by computeDivergence; applyStiffness adds it to the total.
+    applyStiffness(c, k_, 1.f, kDivergence_.data());
     err = computeDivergence(c, true);
     ++iter;
   }
+  storeVelocities(c);
   c.stats->divergenceIterations = iter;
   c.stats->divergenceErrorPercent = err * previousDt * 100.0;
 }
@@ -211,6 +250,7 @@ void PressureSolverDFSPH::solve(StepContext& c, double dt) {
   resize(n);
   const float invDt = float(1.0 / dt);
   const float dt2 = float(dt * dt);
+  loadState(c);
   if (warmStart_ && n > 0) {
     // kDensity_ holds the previous step's kappa (1/s^2 units); k = kappa dt^2 for this dt.
     // Only particles predicted to be compressed get it (see the divergence solve).
@@ -221,23 +261,18 @@ void PressureSolverDFSPH::solve(StepContext& c, double dt) {
         kDensity_[i] = k_[i];
       }
     });
-    applyStiffness(c, k_, invDt);
+    applyStiffness(c, k_, invDt, nullptr);
   } else {
     std::fill(kDensity_.begin(), kDensity_.end(), 0.f);
   }
   double err = computeDensityError(c, dt);
   int iter = 0;
   while ((err > densityTolerance_ || iter < minIterations_) && iter < maxIterations_ && n > 0) {
-    tbb::parallel_for(Range(0, n), [&](const Range& r) {
-      for (std::size_t i = r.begin(); i != r.end(); ++i) {
-        k_[i] = source_[i] * alpha_[i];
-        kDensity_[i] += k_[i];
-      }
-    });
-    applyStiffness(c, k_, invDt);
+    applyStiffness(c, k_, invDt, kDensity_.data());
     err = computeDensityError(c, dt);
     ++iter;
   }
+  storeVelocities(c);
   const float rho0 = c.restDensity;
   const float invDt2 = invDt * invDt;
   // Both solves push with the same operator: over this step the divergence solve's

@@ -37,15 +37,16 @@ void PressureSolverWCSPH::solve(StepContext& ctx, double dt) {
   tbb::parallel_for(Range(0, n), [&](const Range& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       const float si = scaled_[i];
+      const Vec3f xi = ctx.positions[i];
       Vec3f a = Vec3f::Zero();
       const NeighborLists& fl = *ctx.fluid.lists;
       for (std::uint32_t k = fl.offsets[i]; k < fl.offsets[i + 1]; ++k) {
         const std::uint32_t j = fl.indices[k];
-        a -= (ctx.volumes[j] * (si + scaled_[j])) * ctx.fluid.gradW[k];
+        a -= (ctx.volumes[j] * (si + scaled_[j])) * ctx.fluid.gradW(k, xi);
       }
       const NeighborLists& bl = *ctx.boundary.lists;
       for (std::uint32_t k = bl.offsets[i]; k < bl.offsets[i + 1]; ++k)
-        a -= (ctx.boundaryVolumes[bl.indices[k]] * si) * ctx.boundary.gradW[k];
+        a -= (ctx.boundaryVolumes[bl.indices[k]] * si) * ctx.boundary.gradW(k, xi);
       ctx.velocities[i] += fdt * a;
     }
   });

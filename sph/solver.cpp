@@ -134,36 +134,18 @@ void Solver::updateBoundaryParticles() {
     });
     base += b.size();
   }
-  boundaryGrid_.build(bx_, support_);
+  boundaryGrid_.build(bx_, support_, /*markReach=*/true);
   boundaryDirty_ = false;
 }
 
 void Solver::findNeighbors() {
   const auto x = fluid_.positions();
   fluidGrid_.build(x, support_);
-  fluidGrid_.query(x, support_, ff_, /*excludeSelf=*/true);
-  boundaryGrid_.query(x, support_, fb_, /*excludeSelf=*/false);
-  ffW_.resize(ff_.pairCount());
-  ffGradW_.resize(ff_.pairCount());
-  fbW_.resize(fb_.pairCount());
-  fbGradW_.resize(fb_.pairCount());
-  tbb::parallel_for(Range(0, x.size()), [&](const Range& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      const Vec3f xi = x[i];
-      for (std::uint32_t k = ff_.offsets[i]; k < ff_.offsets[i + 1]; ++k) {
-        const Vec3f d = xi - x[ff_.indices[k]];
-        const float rl = d.norm();
-        ffW_[k] = kernel_.W(rl);
-        ffGradW_[k] = kernel_.gradW(d, rl);
-      }
-      for (std::uint32_t k = fb_.offsets[i]; k < fb_.offsets[i + 1]; ++k) {
-        const Vec3f d = xi - bx_[fb_.indices[k]];
-        const float rl = d.norm();
-        fbW_[k] = kernel_.W(rl);
-        fbGradW_[k] = kernel_.gradW(d, rl);
-      }
-    }
-  });
+  // The squared pair distances land in the W arrays; computeDensities turns them into W.
+  fluidGrid_.query(x, support_, ff_, /*excludeSelf=*/true, &ffW_);
+  boundaryGrid_.query(x, support_, fb_, /*excludeSelf=*/false, &fbW_);
+  ffGradScale_.resize(ff_.pairCount());
+  fbGradScale_.resize(fb_.pairCount());
 }
 
 void Solver::computeDensities() {
@@ -177,13 +159,26 @@ void Solver::computeDensities() {
   });
   const auto rho = fluid_.densities();
   const float rho0 = float(settings_.rest_density), w0 = kernel_.W0();
+  // Kernel values and the density sum in one pass over the pairs, from the squared
+  // distances the neighbour search left in ffW_/fbW_ (the same bits as recomputing them
+  // from the positions, without reading x_j again).
   tbb::parallel_for(Range(0, n), [&](const Range& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       float s = vol_[i] * w0;
-      for (std::uint32_t k = ff_.offsets[i]; k < ff_.offsets[i + 1]; ++k)
-        s += vol_[ff_.indices[k]] * ffW_[k];
-      for (std::uint32_t k = fb_.offsets[i]; k < fb_.offsets[i + 1]; ++k)
-        s += bvol_[fb_.indices[k]] * fbW_[k];
+      for (std::uint32_t k = ff_.offsets[i], e = ff_.offsets[i + 1]; k < e; ++k) {
+        const float rl = std::sqrt(ffW_[k]);
+        const float w = kernel_.W(rl);
+        ffW_[k] = w;
+        ffGradScale_[k] = kernel_.gradScale(rl);
+        s += vol_[ff_.indices[k]] * w;
+      }
+      for (std::uint32_t k = fb_.offsets[i], e = fb_.offsets[i + 1]; k < e; ++k) {
+        const float rl = std::sqrt(fbW_[k]);
+        const float w = kernel_.W(rl);
+        fbW_[k] = w;
+        fbGradScale_[k] = kernel_.gradScale(rl);
+        s += bvol_[fb_.indices[k]] * w;
+      }
       ratio_[i] = s;
       rho[i] = s * rho0;
     }
@@ -199,8 +194,8 @@ StepContext Solver::context() {
   c.volumes = vol_;
   c.densityRatios = ratio_;
   c.pressures = fluid_.pressures();
-  c.fluid = {&ff_, ffW_, ffGradW_};
-  c.boundary = {&fb_, fbW_, fbGradW_};
+  c.fluid = {&ff_, ffW_, ffGradScale_, fluid_.positions()};
+  c.boundary = {&fb_, fbW_, fbGradScale_, bx_};
   c.boundaryVolumes = bvol_;
   c.boundaryVelocities = bv_;
   c.stats = &stats_;
@@ -269,136 +264,6 @@ double Solver::chooseTimeStep(double limit) {
   }
   lastFreeDt_ = dt;
   return std::min(dt, limit);
-}
-
-namespace {
-
-// Where segment p -> q crosses triangle (a, b, c): the segment parameter in [0, 1], or a
-// negative value when it does not (Moeller & Trumbore 1997). Edges count as inside
-// (tolerance eps on the barycentrics), so a crossing through a shared edge is found.
-float segmentCrossesTriangle(const Vec3f& p, const Vec3f& q, const Vec3f& a, const Vec3f& b,
-                             const Vec3f& c) {
-  const Vec3f dir = q - p, e1 = b - a, e2 = c - a;
-  const Vec3f h = dir.cross(e2);
-  const float det = e1.dot(h);
-  if (std::abs(det) < 1e-12f) return -1.f;  // parallel (or no motion)
-  const float inv = 1.f / det, eps = 1e-4f;
-  const Vec3f s = p - a;
-  const float u = inv * s.dot(h);
-  if (u < -eps || u > 1.f + eps) return -1.f;
-  const Vec3f k = s.cross(e1);
-  const float w = inv * dir.dot(k);
-  if (w < -eps || u + w > 1.f + eps) return -1.f;
-  const float t = inv * e2.dot(k);
-  return (t >= 0.f && t <= 1.f) ? t : -1.f;
-}
-
-}  // namespace
-
-void Solver::correctBoundaryPenetration() {
-  if (!settings_.boundary_correction || boundaries_.empty()) {
-    stats_.correctedParticles = 0;
-    return;
-  }
-  const auto x = fluid_.positions();
-  const auto v = fluid_.velocities();
-  const float dmin = float(settings_.boundary_min_distance_factor) * radius_;
-  const float drest = float(settings_.boundary_rest_distance_factor) * radius_;
-  // Never further from the wall than the particle was at the step's start: the guard
-  // undoes a penetration, it does not teleport particles into the fluid.
-  const auto placement = [&](float oldDistance) {
-    return std::clamp(oldDistance, dmin, std::max(dmin, drest));
-  };
-  const std::size_t corrected = tbb::parallel_reduce(
-      Range(0, fluid_.size()), std::size_t(0),
-      [&](const Range& r, std::size_t count) {
-        constexpr int kMaxObjects = 8, kMaxTriangles = 64;
-        for (std::size_t i = r.begin(); i != r.end(); ++i) {
-          if (fb_.count(i) == 0) continue;  // far from every wall at the step's start
-          // The objects and triangles this particle's boundary neighbours stand for.
-          std::uint32_t objs[kMaxObjects];
-          Affine3f objectFromWorld[kMaxObjects];
-          std::uint32_t triObj[kMaxTriangles], tris[kMaxTriangles];
-          int nObj = 0, nTri = 0;
-          for (std::uint32_t b : fb_.of(i)) {
-            const std::uint32_t o = bObject_[b];
-            int oi = int(std::find(objs, objs + nObj, o) - objs);
-            if (oi == nObj) {
-              if (nObj == kMaxObjects) continue;
-              objs[nObj] = o;
-              objectFromWorld[nObj] = boundaries_[o]->worldFromObject().inverse(Eigen::Isometry);
-              ++nObj;
-            }
-            const std::uint32_t t = bTriangle_[b];
-            bool seen = false;
-            for (int k = 0; k < nTri && !seen; ++k)
-              seen = tris[k] == t && triObj[k] == std::uint32_t(oi);
-            if (!seen && nTri < kMaxTriangles) {
-              triObj[nTri] = std::uint32_t(oi);
-              tris[nTri++] = t;
-            }
-          }
-          bool moved = false;
-          // A correction can put a particle near another wall (corners): a few passes.
-          for (int pass = 0; pass < 3; ++pass) {
-            // 1. Crossings: the first triangle the path x_old -> x_new passes through.
-            float first = 2.f;
-            int hit = -1;
-            for (int k = 0; k < nTri; ++k) {
-              const BoundaryObject& obj = *boundaries_[objs[triObj[k]]];
-              const Affine3f& ofw = objectFromWorld[triObj[k]];
-              const auto& tri = obj.mesh().triangles[tris[k]];
-              const auto& vtx = obj.mesh().vertices;
-              const float t = segmentCrossesTriangle(ofw * xOld_[i], ofw * x[i], vtx[tri[0]],
-                                                     vtx[tri[1]], vtx[tri[2]]);
-              if (t >= 0.f && t < first) first = t, hit = k;
-            }
-            Vec3f pushWorld;
-            const BoundaryObject* wall = nullptr;
-            if (hit >= 0) {
-              wall = boundaries_[objs[triObj[hit]]].get();
-              const Affine3f& ofw = objectFromWorld[triObj[hit]];
-              const auto& tri = wall->mesh().triangles[tris[hit]];
-              const Vec3f a = wall->mesh().vertices[tri[0]];
-              Vec3f n = wall->mesh().faceNormal(tris[hit]);
-              const Vec3f xo = ofw * xOld_[i], xn = ofw * x[i];
-              if ((xo - a).dot(n) < 0.f) n = -n;  // towards the side the particle came from
-              const float sOld = (xo - a).dot(n), sNew = (xn - a).dot(n);
-              const Vec3f fixed = xn + (placement(sOld) - sNew) * n;
-              x[i] = wall->worldFromObject() * fixed;
-              pushWorld = (wall->worldFromObject().linear() * n).normalized();
-            } else {
-              // 2. Too close without crossing: back out along the surface's normal.
-              float best = dmin;
-              int bestObj = -1;
-              SurfacePoint bestQ;
-              for (int oi = 0; oi < nObj; ++oi) {
-                const SurfacePoint q =
-                    boundaries_[objs[oi]]->surface().closest(objectFromWorld[oi] * x[i]);
-                if (q.distance < best) best = q.distance, bestObj = oi, bestQ = q;
-              }
-              if (bestObj < 0) break;
-              wall = boundaries_[objs[bestObj]].get();
-              const Affine3f& ofw = objectFromWorld[bestObj];
-              const Vec3f xn = ofw * x[i], xo = ofw * xOld_[i];
-              Vec3f push = bestQ.distance > 1e-7f ? Vec3f((xn - bestQ.point) / bestQ.distance)
-                                                  : bestQ.normal;
-              if (bestQ.distance <= 1e-7f && (xo - bestQ.point).dot(push) < 0.f) push = -push;
-              x[i] = wall->worldFromObject() *
-                     (bestQ.point + placement((xo - bestQ.point).norm()) * push);
-              pushWorld = (wall->worldFromObject().linear() * push).normalized();
-            }
-            // Only the velocity into the wall goes; the tangential part is the flow's.
-            const float vn = (v[i] - wall->velocityAt(x[i])).dot(pushWorld);
-            if (vn < 0.f) v[i] -= vn * pushWorld;
-            moved = true;
-          }
-          count += moved ? 1 : 0;
-        }
-        return count;
-      },
-      [](std::size_t a, std::size_t b) { return a + b; });
-  stats_.correctedParticles = corrected;
 }
 
 void Solver::advanceKinematicBoundaries(double dt) {
@@ -544,9 +409,10 @@ Solver::MemoryUsage Solver::memoryUsage() const {
                     (bvol_.capacity() + bObject_.capacity() + bTriangle_.capacity()) * 4 +
                     boundaryGrid_.memoryBytes();
   for (const auto& b : boundaries_) m.boundaryBytes += b->size() * (sizeof(Vec3f) + sizeof(float));
-  m.neighborBytes = ff_.memoryBytes() + fb_.memoryBytes() +
-                    (ffW_.capacity() + fbW_.capacity()) * sizeof(float) +
-                    (ffGradW_.capacity() + fbGradW_.capacity()) * sizeof(Vec3f);
+  m.neighborBytes =
+      ff_.memoryBytes() + fb_.memoryBytes() +
+      (ffW_.capacity() + fbW_.capacity() + ffGradScale_.capacity() + fbGradScale_.capacity()) *
+          sizeof(float);
   return m;
 }
 

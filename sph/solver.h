@@ -24,13 +24,23 @@ namespace il::sph {
 /// @brief An embeddable SPH solver (no global state; several may run side by side).
 ///
 /// One `step()` is: Morton sort every `sort_interval` steps; neighbour search (fluid-fluid
-/// and fluid-boundary CSR lists, kernel values cached per pair); summation density with
+/// and fluid-boundary CSR lists); in one pass over the pairs, kernel values cached per pair
+/// (W and the gradient's scalar factor, see PairData) and the summation density with
 /// Akinci boundary contributions; pressure solver `beginStep` (DFSPH: factors and
 /// divergence-free solve); gravity and non-pressure forces (XSPH viscosity, user hooks);
 /// CFL time step dt = cfl * 0.4 * 2r / max|v + a dt_prev|, bounded by max_time_step, by
 /// max_time_step_growth * dt_prev and by the pressure solver; v += dt a; pressure `solve`;
 /// x += dt v; boundary correction; kinematic boundaries advance by their velocities;
 /// callbacks.
+///
+/// Neighbour lists are rebuilt every step, on purpose: a Verlet skin s (lists of radius
+/// h + s, rebuilt when a particle moved s/2) cannot pay off under CFL stepping, because
+/// dt = cfl 0.4 2r / vmax moves the fastest particle 0.8 r (cfl 1) every step. Lasting k
+/// steps needs s >= 1.6 k r, i.e. ((h + s) / h)^3 = 1.4^3 = 2.7 times the pairs for k = 1
+/// with h = 4r, in every one of the ~18 pair passes of a step, to save one search. What is
+/// done instead: boundary lookups skip fluid far from every wall (NeighborGrid markReach),
+/// the search hands its squared distances to the kernel pass, and the kernel values and
+/// the density are computed in one pass.
 ///
 /// Robustness:
 /// - The first step is the CFL step of the free-fall speed sqrt(2 |g| H) over the fluid's
@@ -42,14 +52,16 @@ namespace il::sph {
 ///   `min_time_step_seconds`, stops the run with RuntimeFailure naming the time, the step
 ///   and a particle id; the state is then left as it was found by the check.
 ///
-/// Leak guard (last resort, `boundary_correction`): after x += dt v, a particle with
-/// boundary neighbours whose path x_old -> x_new passed through one of the triangles those
-/// neighbours were sampled from, or that came closer than `boundary_min_distance_factor r`
-/// to the mesh, is put back on the side it came from at boundary_rest_distance_factor r
-/// (or where it started the step, if that was closer; never closer than the minimum
-/// distance), and only its velocity component into the wall is removed. Up to three passes
-/// handle corners. Pressure coupling alone cannot stop isolated particles: their density
-/// stays below rho0, so the pressure solvers produce no push.
+/// Leak guard (last resort, `boundary_correction`; sph/solver_leak_guard.cpp): after
+/// x += dt v, a particle whose path x_old -> x_new passed through one of the triangles its
+/// boundary neighbours were sampled from (those of the step's start; for a particle that
+/// had none but moved further than h - 2r - min distance, those found along its path), or
+/// that came closer than `boundary_min_distance_factor r` to the mesh, is put back on the
+/// side it came from at boundary_rest_distance_factor r (or where it started the step, if
+/// that was closer; never closer than the minimum distance), and only its velocity
+/// component into the wall is removed. Up to three passes handle corners. Pressure
+/// coupling alone cannot stop isolated particles: their density stays below rho0, so the
+/// pressure solvers produce no push.
 class Solver {
  public:
   using StepCallback = std::function<void(const Solver&)>;
@@ -147,6 +159,13 @@ class Solver {
   double initialTimeStep() const;
   void capPressureVelocityChange(std::span<const Vec3f> before, double dt);
   void correctBoundaryPenetration();
+  /// Particles without boundary neighbours at the step's start that moved far enough to
+  /// reach a wall (ascending indices), with boundary neighbours looked up along their path.
+  struct FarMovers {
+    std::vector<std::uint32_t> particles;
+    NeighborLists boundaryNeighbors;  // row f belongs to particles[f]
+  };
+  FarMovers findFarMovers(float minDistanceMetres) const;
   void advanceKinematicBoundaries(double dt);
   void checkFinite(const char* when) const;
   [[noreturn]] void fail(const std::string& what, std::size_t particle) const;
@@ -163,8 +182,8 @@ class Solver {
   std::vector<Vec3f> xOld_;         // positions before x += dt v (leak guard)
   NeighborGrid fluidGrid_, boundaryGrid_;
   NeighborLists ff_, fb_;
-  std::vector<float> ffW_, fbW_;
-  std::vector<Vec3f> ffGradW_, fbGradW_;
+  std::vector<float> ffW_, fbW_;                  // W per pair (1/m^3)
+  std::vector<float> ffGradScale_, fbGradScale_;  // gradW = scale (x_i - x_j), see PairData
 
   std::vector<std::unique_ptr<BoundaryObject>> boundaries_;
   std::vector<Vec3f> bx_, bv_;

@@ -11,12 +11,25 @@
 namespace il::sph {
 
 /// @brief Neighbourhood of the fluid at the start of a step, with kernel values cached
-/// per pair: gradW[k] = gradW(x_i - x_j) and W[k] = W(|x_i - x_j|) for the pair stored
-/// at lists.indices[k]. Fluid-fluid lists exclude i itself.
+/// per pair k (the pair i -> j = lists.indices[k]): W[k] = W(|x_i - x_j|) and
+/// gradScale[k] = f with gradW(x_i - x_j) = f (x_i - x_j) bit for bit. Fluid-fluid lists
+/// exclude i itself.
+///
+/// Why a scalar and not the gradient 3-vector: 4 instead of 12 bytes per pair (the pair
+/// arrays are most of the solver's memory), and the pressure iterations rebuild gradW
+/// from positions they hold padded to 4 floats anyway (PressureSolverDFSPH). On its own
+/// the change measured neutral at one thread on the dam break (the pair data sit in the
+/// 480 MB L3 there; the iterations are bound by instructions, not bandwidth).
 struct PairData {
   const NeighborLists* lists = nullptr;
-  std::span<const float> W;
-  std::span<const Vec3f> gradW;
+  std::span<const float> W;          ///< 1/m^3
+  std::span<const float> gradScale;  ///< 1/m^5
+  std::span<const Vec3f> points;     ///< positions the indices refer to (fluid or boundary)
+
+  /// gradW(x_i - x_j) of pair k, 1/m^4; `xi` is the query particle's position.
+  Vec3f gradW(std::size_t k, const Vec3f& xi) const {
+    return gradScale[k] * (xi - points[lists->indices[k]]);
+  }
 };
 
 /// @brief Convergence report of the last step (pressure solvers fill their part).

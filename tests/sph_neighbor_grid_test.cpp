@@ -79,6 +79,47 @@ TEST(NeighborGrid, DeterministicOrderAndRadiusCheck) {
   EXPECT_ANY_THROW(g1.query(pts, 0.1f, a, true));
 }
 
+// markReach skips queries from cells with no point within the radius; the pairs must be
+// exactly those of the plain grid, also for queries just outside the reach, outside the
+// grid and on a coarsened grid. Squared distances must be the brute-force ones bit for bit.
+TEST(NeighborGrid, ReachMaskAndSquaredDistancesAreExact) {
+  // Points on two thin walls (as boundary samples), queries filling the space between.
+  auto pts = randomPoints(3000, Vec3f(1.f, 1.f, 0.02f), 21);
+  for (const Vec3f& p : randomPoints(1500, Vec3f(0.02f, 1.f, 1.f), 22)) pts.push_back(p);
+  auto queries = randomPoints(4000, Vec3f(1.4f, 1.4f, 1.4f), 23);
+  for (auto& q : queries) q -= Vec3f::Constant(0.2f);
+  for (const float radius : {0.05f, 0.11f}) {
+    NeighborGrid plain, masked;
+    plain.build(pts, radius);
+    masked.build(pts, radius, /*markReach=*/true);
+    NeighborLists a, b;
+    std::vector<float> d2;
+    plain.query(queries, radius, a, false);
+    masked.query(queries, radius, b, false, &d2);
+    EXPECT_EQ(a.offsets, b.offsets);
+    EXPECT_EQ(a.indices, b.indices);
+    std::size_t empty = 0;
+    for (std::size_t i = 0; i < queries.size(); ++i) {
+      empty += b.count(i) == 0;
+      for (std::uint32_t k = b.offsets[i]; k < b.offsets[i + 1]; ++k)
+        ASSERT_EQ(d2[k], (queries[i] - pts[b.indices[k]]).squaredNorm());
+    }
+    EXPECT_GT(empty, queries.size() / 4) << "the mask would have nothing to skip";
+    expectSameSets(b, bruteForceNeighbors(queries, pts, radius, false));
+  }
+  // Coarsened grid (clusters far apart): the mask's reach follows the larger cells.
+  auto sparse = randomPoints(300, Vec3f(0.3f, 0.3f, 0.3f), 24);
+  for (const Vec3f& p : randomPoints(300, Vec3f(0.3f, 0.3f, 0.3f), 25))
+    sparse.push_back(p + Vec3f(500.f, 0.f, 0.f));
+  auto near = randomPoints(600, Vec3f(0.6f, 0.6f, 0.6f), 26);
+  for (auto& q : near) q -= Vec3f::Constant(0.15f);
+  NeighborGrid coarse;
+  coarse.build(sparse, 0.1f, /*markReach=*/true);
+  NeighborLists c;
+  coarse.query(near, 0.1f, c, false);
+  expectSameSets(c, bruteForceNeighbors(near, sparse, 0.1f, false));
+}
+
 TEST(NeighborGrid, EmptyInputs) {
   NeighborGrid grid;
   grid.build({}, 0.1f);

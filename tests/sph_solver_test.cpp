@@ -155,6 +155,56 @@ TEST(Solver, LeakGuardKeepsFastParticleOutOfTheWall) {
   EXPECT_GT(lowestHeight(false, "dfsph"), 0.0);
 }
 
+// A pressure solver that kicks every particle down by `drop` metres over the step: a
+// particle that had no boundary neighbours at the step's start moves through the wall.
+class DownwardKick final : public PressureSolver {
+ public:
+  explicit DownwardKick(float drop) : drop_(drop) {}
+  std::string name() const override { return "kick"; }
+  void beginStep(StepContext&, double) override {}
+  double maxTimeStepSeconds(const StepContext&) const override { return 1e30; }
+  void solve(StepContext& c, double dt) override {
+    for (Vec3f& v : c.velocities) v = Vec3f(0, 0, -drop_ / float(dt));
+  }
+  void remap(std::span<const std::uint32_t>) override {}
+  std::size_t memoryBytes() const override { return 0; }
+
+ private:
+  float drop_;
+};
+
+// Height after one step of a particle 5 r above a floor (its nearest boundary sample is
+// 5 r > h = 4 r away, so it has no boundary neighbours) kicked down by `drop`.
+double heightAfterKick(bool correction, float drop) {
+  SolverSettings s = smallSettings();
+  s.gravity = Vec3d::Zero();
+  s.boundary_correction = correction;
+  s.pressure_solver = "kick";
+  s.max_pressure_displacement_factor = 8;  // let the kick through the velocity cap
+  PressureSolverRegistry registry = PressureSolverRegistry::withBuiltins();
+  registry.add("kick",
+               [drop](const SolverSettings&) { return std::make_unique<DownwardKick>(drop); });
+  Solver solver(s, registry);
+  TriangleMesh plane;
+  plane.vertices = {Vec3f(-1, -1, 0), Vec3f(1, -1, 0), Vec3f(-1, 1, 0), Vec3f(1, 1, 0)};
+  plane.triangles = {{0, 1, 2}, {1, 3, 2}};
+  solver.addBoundary(plane, "floor");
+  solver.addParticle(Vec3f(0.003f, 0.001f, 0.05f), Vec3f::Zero());
+  solver.step();
+  return solver.positions()[0].z();
+}
+
+TEST(Solver, LeakGuardCatchesParticlesThatStartedFarFromTheWall) {
+  const float r = 0.01f;
+  // 6 r (a path sampled once), 14 r (several lookups along the path): both end below.
+  for (const float drop : {6 * r, 14 * r}) {
+    EXPECT_LT(heightAfterKick(false, drop), 0.0) << "the test would not detect a leak";
+    EXPECT_GE(heightAfterKick(true, drop), 0.5 * r * 0.999) << drop;
+  }
+  // A kick that stops short of the minimum distance is left alone.
+  EXPECT_NEAR(heightAfterKick(true, 3 * r), 0.05 - 3 * r, 1e-6);
+}
+
 TEST(Solver, KinematicBoundaryMovesWithItsVelocity) {
   Solver solver(smallSettings());
   const std::size_t b =

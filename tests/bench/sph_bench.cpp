@@ -6,6 +6,8 @@
 #include <cmath>
 #include <unordered_map>
 
+#include <tbb/global_control.h>
+
 #include "core/error.h"
 #include "core/random.h"
 #include "sph/neighbor_grid.h"
@@ -142,7 +144,11 @@ void report(benchmark::State& state, const Solver& solver, std::int64_t steps, d
       benchmark::Counter(double(steps) * n / 7.2e5, benchmark::Counter::kIsRate);
 }
 
+// Argument: TBB threads. One thread gives the CPU cost that compares across loaded
+// machines (the main figure); two is the 2-core target.
 void BM_DfsphDamBreakSteps(benchmark::State& state) {
+  const tbb::global_control threads(tbb::global_control::max_allowed_parallelism,
+                                    std::size_t(state.range(0)));
   auto solver = damBreak();
   std::int64_t steps = 0;
   double iters = 0, divIters = 0, maxErr = 0;
@@ -166,10 +172,18 @@ void BM_DfsphDamBreakSteps(benchmark::State& state) {
   }
   report(state, *solver, steps, iters, divIters, maxErr);
 }
-BENCHMARK(BM_DfsphDamBreakSteps)->Iterations(30)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DfsphDamBreakSteps)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->Iterations(30)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 // The full run: 1.0 s simulated (SPlisHSPlasH: 473 steps, 39 s on 2 threads).
 void BM_DfsphDamBreakOneSecond(benchmark::State& state) {
+  const tbb::global_control threads(tbb::global_control::max_allowed_parallelism,
+                                    std::size_t(state.range(0)));
   for (auto _ : state) {
     state.PauseTiming();
     auto solver = damBreak();
@@ -194,6 +208,13 @@ void BM_DfsphDamBreakOneSecond(benchmark::State& state) {
     state.ResumeTiming();
   }
 }
-BENCHMARK(BM_DfsphDamBreakOneSecond)->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
+// Two threads only (the figure, ~30 s); run with --benchmark_filter and a
+// `taskset -c 0` for the one-thread CPU time.
+BENCHMARK(BM_DfsphDamBreakOneSecond)
+    ->ArgName("threads")
+    ->Arg(2)
+    ->Iterations(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kSecond);
 
 }  // namespace
