@@ -224,7 +224,7 @@ void Solver::checkFinite(const char* when) const {
   if (bad != kNone) fail(std::string("non-finite position, velocity or pressure ") + when, bad);
 }
 
-double Solver::chooseTimeStep(double limit) {
+double Solver::chooseTimeStep(double limit, double remaining) {
   const auto v = fluid_.velocities();
   const auto a = fluid_.accelerations();
   const float dtPrev = float(lastDt_);
@@ -263,6 +263,11 @@ double Solver::chooseTimeStep(double limit) {
     fail(os.str(), best.index);
   }
   lastFreeDt_ = dt;
+  // advance(): a CFL step just short of the remaining time would leave a sliver step,
+  // whose constant-density solve corrects the whole density error within that sliver
+  // (velocity change ~ error / dt: hundreds of m/s for dt ~ 1e-7 s). Less than two CFL
+  // steps left: half of it now (the other half follows).
+  if (dt < remaining && remaining < 2.0 * dt) dt = 0.5 * remaining;
   return std::min(dt, limit);
 }
 
@@ -321,10 +326,11 @@ void Solver::capPressureVelocityChange(std::span<const Vec3f> before, double dt)
 }
 
 double Solver::step() {
-  return stepLimited(std::numeric_limits<double>::infinity());
+  return stepLimited(std::numeric_limits<double>::infinity(),
+                     std::numeric_limits<double>::infinity());
 }
 
-double Solver::stepLimited(double limit) {
+double Solver::stepLimited(double limit, double remaining) {
   checkFinite("at the start of the step");
   stats_ = StepStats{};
   stats_.step = steps_;
@@ -350,7 +356,7 @@ double Solver::stepLimited(double limit) {
   std::fill(a.begin(), a.end(), g);
   for (const auto& f : forces_) f->addAccelerations(ctx, lastDt_, a);
 
-  const double dt = chooseTimeStep(limit);
+  const double dt = chooseTimeStep(limit, remaining);
   const float fdt = float(dt);
   const auto v = fluid_.velocities();
   tbb::parallel_for(Range(0, fluid_.size()), [&](const Range& r) {
@@ -392,7 +398,7 @@ std::size_t Solver::advance(double seconds) {
     const double limit = remaining <= nominal      ? remaining
                          : remaining < 2 * nominal ? 0.5 * remaining
                                                    : std::numeric_limits<double>::infinity();
-    const double dt = stepLimited(limit);
+    const double dt = stepLimited(limit, remaining);
     ++count;
     if (dt >= remaining) time_ = target;  // exact end time despite rounding
   }

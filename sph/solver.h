@@ -150,12 +150,13 @@ class Solver {
   MemoryUsage memoryUsage() const;
 
  private:
-  double stepLimited(double maxTimeStepSeconds);
+  /// `remainingSeconds`: time left to advance()'s target (infinity for step()).
+  double stepLimited(double maxTimeStepSeconds, double remainingSeconds);
   void updateBoundaryParticles();
   void findNeighbors();
   void computeDensities();
   StepContext context();
-  double chooseTimeStep(double limit);
+  double chooseTimeStep(double limit, double remaining);
   double initialTimeStep() const;
   void capPressureVelocityChange(std::span<const Vec3f> before, double dt);
   void correctBoundaryPenetration();

@@ -111,6 +111,25 @@ TEST(Solver, SliverStepAtAFrameEndDoesNotThrottleTheNextFrame) {
   EXPECT_GT(solver.lastStats().timeStepSeconds, 1e-4);
 }
 
+// A remainder just over one CFL step is split in half instead of leaving a sliver step,
+// whose density solve would have to remove the whole density error within it (pour scenes
+// blew up to hundreds of m/s that way).
+TEST(Solver, RemainderJustOverOneStepIsSplitNotLeftAsASliver) {
+  SolverSettings s = smallSettings();
+  s.max_time_step_seconds = 1e-3;  // the binding bound for fluid at rest
+  Solver solver(s);
+  solver.addBoundary(makeBoxMesh(Aabb(Vec3f(0, 0, 0), Vec3f(0.2f, 0.2f, 0.3f))), "tank");
+  solver.addFluidBlock(Aabb(Vec3f(0, 0, 0), Vec3f(0.1f, 0.1f, 0.1f)), Vec3f::Zero());
+  solver.advance(0.01);
+  solver.advance(3e-4);  // a cut step: the next nominal step estimate is small
+  std::vector<double> steps;
+  solver.addStepCallback(
+      [&](const Solver& sv) { steps.push_back(sv.lastStats().timeStepSeconds); });
+  solver.advance(1.01e-3);
+  ASSERT_FALSE(steps.empty());
+  for (double dt : steps) EXPECT_GT(dt, 0.4e-3) << "a sliver step of " << dt << " s";
+}
+
 // A pressure solver that does nothing: isolates the leak guard from the pressure coupling
 // (Akinci walls alone already stop a single particle at these speeds).
 class NoPressure final : public PressureSolver {
