@@ -14,6 +14,7 @@ foreach(src ${IL_TEST_SOURCES})
   # Tests named *_cli_test run the built `landscape` binary.
   if(name MATCHES "_cli_test$")
     add_dependencies(${name} landscape)
+    target_compile_definitions(${name} PRIVATE IL_LANDSCAPE_BIN="$<TARGET_FILE:landscape>")
   endif()
 endforeach()
 

@@ -1,6 +1,8 @@
 // The analysis commands (`retrieve`, `embed`, `predict`) run as a user runs them, on a
 // dataset folder this test writes by hand (docs/dataset_format.md); their figures are
 // checked against the library computed on the same signatures.
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -26,8 +28,11 @@ namespace fs = std::filesystem;
 using namespace landscape;
 
 // The test binary sits in build/tests, the tool in build/bin.
-const fs::path kTool = fs::path(IL_TEST_OUTPUT_DIR) / ".." / ".." / "bin" / "landscape";
-const fs::path kRoot = fs::path(IL_TEST_OUTPUT_DIR) / "analysis_cli";
+const fs::path kTool = IL_LANDSCAPE_BIN;
+// One folder per process: ctest runs each TEST as its own process, two at a time, and
+// every run() here writes stdout.txt / stderr.txt.
+const fs::path kRoot = fs::path(IL_TEST_OUTPUT_DIR) /
+                       ("analysis_cli_" + std::to_string(static_cast<long>(::getpid())));
 
 struct ToolRun {
   int code = -1;

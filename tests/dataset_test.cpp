@@ -1,6 +1,8 @@
 // Dataset runs: globs, labels, resume after a kill, shards and merge, failed items.
 #include "scenes/dataset.h"
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -17,7 +19,10 @@ namespace il::scenes {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kDir = fs::path(IL_TEST_OUTPUT_DIR) / "dataset";
+// One folder per process: ctest runs each TEST as its own process, two at a time, and
+// tests here rewrite shared inputs and reference runs.
+const fs::path kDir =
+    fs::path(IL_TEST_OUTPUT_DIR) / ("dataset_" + std::to_string(static_cast<long>(::getpid())));
 
 void writeText(const fs::path& p, const std::string& text) {
   fs::create_directories(p.parent_path());
