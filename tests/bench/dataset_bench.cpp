@@ -3,7 +3,7 @@
 // the reference: the bare template run through runScene with no output. The ratio of the two
 // is what the dataset machinery (placement, files, resume bookkeeping) costs.
 //
-//   build/tests/bench/dataset_bench                     # all three demo datasets
+//   build/tests/bench/dataset_bench                     # every demo dataset
 //   build/tests/bench/dataset_bench --benchmark_filter=orientation
 #include <benchmark/benchmark.h>
 
@@ -27,7 +27,9 @@ struct Demo {
 // Few items for the fluid datasets: one pour is a few seconds, one wind-tunnel run ~6 s.
 constexpr Demo kDemos[] = {{"orientation_chair", "orientation_chair.json", 8},
                            {"pour_containers", "pour_containers.json", 2},
-                           {"wind_vehicles", "wind_vehicles.json", 1}};
+                           {"wind_vehicles", "wind_vehicles.json", 1},
+                           {"body", "body.json", 4},
+                           {"seating", "seating.json", 3}};
 
 fs::path specPath(const Demo& d) {
   // Benchmarks get no source-dir macro; the scene library's folder sits beside datasets/.
