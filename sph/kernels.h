@@ -10,6 +10,10 @@
 #include <string>
 #include <string_view>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "core/types.h"
 
 namespace il::sph {
@@ -52,6 +56,43 @@ class CubicSplineKernel {
     if (q >= 1.f || rl < 1e-9f) return 0.f;
     const float s = q <= 0.5f ? l_ * q * (3.f * q - 2.f) : -l_ * (1.f - q) * (1.f - q);
     return s / (rl * h_);
+  }
+
+  /// For k in [0, n): rl = sqrt(d2[k]), w[k] = W(rl), g[k] = gradScale(rl), bit for bit
+  /// (the same operations in the same order, four pairs at a time where SSE2 is there).
+  void evalSquared(const float* d2, float* w, float* g, std::size_t n) const {
+    std::size_t k = 0;
+#if defined(__SSE2__)
+    const __m128 h = _mm_set1_ps(h_), kk = _mm_set1_ps(k_), l = _mm_set1_ps(l_),
+                 nl = _mm_set1_ps(-l_), one = _mm_set1_ps(1.f), half = _mm_set1_ps(0.5f),
+                 six = _mm_set1_ps(6.f), two = _mm_set1_ps(2.f), three = _mm_set1_ps(3.f),
+                 eps = _mm_set1_ps(1e-9f), k2 = _mm_mul_ps(kk, two);
+    for (; k + 4 <= n; k += 4) {
+      const __m128 rl = _mm_sqrt_ps(_mm_loadu_ps(d2 + k));
+      const __m128 q = _mm_div_ps(rl, h);
+      const __m128 ge = _mm_cmpge_ps(q, one), le = _mm_cmple_ps(q, half);
+      const __m128 f = _mm_sub_ps(one, q);
+      // W
+      const __m128 wa = _mm_mul_ps(
+          kk, _mm_add_ps(_mm_mul_ps(_mm_mul_ps(_mm_mul_ps(six, q), q), _mm_sub_ps(q, one)), one));
+      const __m128 wb = _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(k2, f), f), f);
+      __m128 wv = _mm_or_ps(_mm_and_ps(le, wa), _mm_andnot_ps(le, wb));
+      wv = _mm_andnot_ps(ge, wv);
+      _mm_storeu_ps(w + k, wv);
+      // gradScale
+      const __m128 sa = _mm_mul_ps(_mm_mul_ps(l, q), _mm_sub_ps(_mm_mul_ps(three, q), two));
+      const __m128 sb = _mm_mul_ps(_mm_mul_ps(nl, f), f);
+      const __m128 sv = _mm_or_ps(_mm_and_ps(le, sa), _mm_andnot_ps(le, sb));
+      __m128 gv = _mm_div_ps(sv, _mm_mul_ps(rl, h));
+      gv = _mm_andnot_ps(_mm_or_ps(ge, _mm_cmplt_ps(rl, eps)), gv);
+      _mm_storeu_ps(g + k, gv);
+    }
+#endif
+    for (; k < n; ++k) {
+      const float rl = std::sqrt(d2[k]);
+      w[k] = W(rl);
+      g[k] = gradScale(rl);
+    }
   }
 
  private:
@@ -119,6 +160,15 @@ class Kernel {
   /// gradW with |r| already known, the same value as gradW(r).
   Vec3f gradW(const Vec3f& r, float rl) const {
     return type_ == Type::CubicSpline ? cubic_.gradW(r, rl) : wendland_.gradW(r, rl);
+  }
+  /// For k in [0, n): w[k] = W(sqrt(d2[k])), g[k] = gradScale(sqrt(d2[k])), bit for bit.
+  void evalSquared(const float* d2, float* w, float* g, std::size_t n) const {
+    if (type_ == Type::CubicSpline) return cubic_.evalSquared(d2, w, g, n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const float rl = std::sqrt(d2[k]);
+      w[k] = wendland_.W(rl);
+      g[k] = wendland_.gradScale(rl);
+    }
   }
   /// f(|r|) with gradW(r) = f r bit for bit (1/m^5), see CubicSplineKernel::gradScale.
   float gradScale(float rl) const {

@@ -10,6 +10,10 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "core/error.h"
 
 namespace il::sph {
@@ -37,6 +41,9 @@ void NeighborGrid::build(std::span<const Vec3f> points, float cellSizeMetres, bo
   if (n >= std::size_t(UINT32_MAX)) throw DataError("NeighborGrid: too many points");
   sortedIndex_.resize(n);
   sortedPoints_.resize(n);
+  sortedX_.resize(n + 3);
+  sortedY_.resize(n + 3);
+  sortedZ_.resize(n + 3);
   cellOfPoint_.resize(n);
   reach_.clear();
   if (n == 0) {
@@ -111,8 +118,15 @@ void NeighborGrid::build(std::span<const Vec3f> points, float cellSizeMetres, bo
     }
   });
   tbb::parallel_for(Range(0, n), [&](const Range& r) {
-    for (std::size_t k = r.begin(); k != r.end(); ++k) sortedPoints_[k] = points[sortedIndex_[k]];
+    for (std::size_t k = r.begin(); k != r.end(); ++k) {
+      const Vec3f p = points[sortedIndex_[k]];
+      sortedPoints_[k] = p;
+      sortedX_[k] = p.x();
+      sortedY_[k] = p.y();
+      sortedZ_[k] = p.z();
+    }
   });
+  for (std::size_t k = n; k < n + 3; ++k) sortedX_[k] = sortedY_[k] = sortedZ_[k] = INFINITY;
   if (markReach) markReachableCells();
 }
 
@@ -161,19 +175,21 @@ void NeighborGrid::query(std::span<const Vec3f> queries, float radiusMetres, Nei
                       " exceeds the grid's build radius " + std::to_string(maxRadius_));
   const std::size_t m = queries.size();
   out.offsets.assign(m + 1, 0);
-  out.indices.clear();
-  if (squaredDistances) squaredDistances->clear();
-  if (m == 0 || sortedPoints_.empty()) return;
+  if (m == 0 || sortedPoints_.empty()) {
+    out.indices.clear();
+    if (squaredDistances) squaredDistances->clear();
+    return;
+  }
   const bool withDistances = squaredDistances != nullptr;
   const float r2 = radiusMetres * radiusMetres;
   const std::size_t chunks = (m + kQueryChunk - 1) / kQueryChunk;
   // Staging rows without zero-filling them first (every slot read back was written).
-  struct Staged {
-    std::unique_ptr<std::uint32_t[]> data;
-    std::unique_ptr<float[]> d2;  // squared distances, when asked for
-    std::size_t capacity = 0, used = 0;
-  };
-  std::vector<Staged> staged(chunks);
+  std::vector<Staged> staged;
+  {
+    std::lock_guard<std::mutex> lock(stagingPool_->mutex);
+    staged.swap(stagingPool_->buffers);
+  }
+  staged.resize(chunks);
   const std::size_t nx = dims_.x(), ny = dims_.y();
   const float rc = radiusMetres * invCell_, rc2 = rc * rc;
   const float big = float(dims_.maxCoeff() + 2);
@@ -183,6 +199,9 @@ void NeighborGrid::query(std::span<const Vec3f> queries, float radiusMetres, Nei
     const std::uint32_t* cellStart = cellStart_.data();
     const std::uint32_t* sortedIndex = sortedIndex_.data();
     const Vec3f* sortedPoints = sortedPoints_.data();
+    const float* sx = sortedX_.data();
+    const float* sy = sortedY_.data();
+    const float* sz = sortedZ_.data();
     const std::uint8_t* reach = reach_.empty() ? nullptr : reach_.data();
     const Vec3f origin = origin_;
     const float invCell = invCell_, r2l = r2, rcl = rc, rc2l = rc2, bigl = big;
@@ -190,9 +209,14 @@ void NeighborGrid::query(std::span<const Vec3f> queries, float radiusMetres, Nei
     const std::size_t nxl = nx, nyl = ny;
     for (std::size_t chunk = cr.begin(); chunk != cr.end(); ++chunk) {
       Staged& buf = staged[chunk];
-      buf.capacity = kQueryChunk * 48;
-      buf.data = std::make_unique_for_overwrite<std::uint32_t[]>(buf.capacity);
-      if (withDistances) buf.d2 = std::make_unique_for_overwrite<float[]>(buf.capacity);
+      if (buf.capacity < kQueryChunk * 48 || !buf.data) {
+        buf.capacity = kQueryChunk * 48;
+        buf.data = std::make_unique_for_overwrite<std::uint32_t[]>(buf.capacity);
+      }
+      if (withDistances && buf.d2Capacity < buf.capacity) {
+        buf.d2 = std::make_unique_for_overwrite<float[]>(buf.capacity);
+        buf.d2Capacity = buf.capacity;
+      }
       std::size_t used = 0;
       const std::size_t end = std::min(m, (chunk + 1) * kQueryChunk);
       for (std::size_t i = chunk * kQueryChunk; i < end; ++i) {
@@ -246,13 +270,38 @@ void NeighborGrid::query(std::span<const Vec3f> queries, float radiusMetres, Nei
                   auto biggerD2 = std::make_unique_for_overwrite<float[]>(grown);
                   std::copy(buf.d2.get(), buf.d2.get() + used, biggerD2.get());
                   buf.d2 = std::move(biggerD2);
+                  buf.d2Capacity = grown;
                 }
                 buf.capacity = grown;
               }
               std::uint32_t* out = buf.data.get();
               if (withDistances) {
                 float* outD2 = buf.d2.get();
-                for (std::uint32_t k = kb; k < ke; ++k) {
+                std::uint32_t k = kb;
+#if defined(__SSE2__)
+                // Four candidates at a time: the same operations per lane as
+                // (q - p).squaredNorm(), which Eigen sums as x^2 + (y^2 + z^2).
+                const __m128 qx = _mm_set1_ps(q.x()), qy = _mm_set1_ps(q.y()),
+                             qz = _mm_set1_ps(q.z()), rr = _mm_set1_ps(r2l);
+                for (; k + 1 < ke; k += 4) {
+                  const __m128 dx = _mm_sub_ps(qx, _mm_loadu_ps(sx + k));
+                  const __m128 dy = _mm_sub_ps(qy, _mm_loadu_ps(sy + k));
+                  const __m128 dz = _mm_sub_ps(qz, _mm_loadu_ps(sz + k));
+                  const __m128 d2v = _mm_add_ps(_mm_mul_ps(dx, dx),
+                                                _mm_add_ps(_mm_mul_ps(dy, dy), _mm_mul_ps(dz, dz)));
+                  const unsigned bits = unsigned(_mm_movemask_ps(_mm_cmplt_ps(d2v, rr)));
+                  alignas(16) float d2s[4];
+                  _mm_store_ps(d2s, d2v);
+                  const std::uint32_t lanes = std::min<std::uint32_t>(4, ke - k);
+                  for (std::uint32_t l = 0; l < lanes; ++l) {
+                    const std::uint32_t j = sortedIndex[k + l];
+                    out[used] = j;
+                    outD2[used] = d2s[l];
+                    used += ((bits >> l) & 1u) & (j != self);
+                  }
+                }
+#endif
+                for (; k < ke; ++k) {
                   const std::uint32_t j = sortedIndex[k];
                   const float d2 = (q - sortedPoints[k]).squaredNorm();
                   out[used] = j;
@@ -275,8 +324,15 @@ void NeighborGrid::query(std::span<const Vec3f> queries, float radiusMetres, Nei
     }
   });
   for (std::size_t i = 0; i < m; ++i) out.offsets[i + 1] += out.offsets[i];
+  // Every element is overwritten below: resizing without clearing first zero-fills only
+  // the growth, not the whole list.
+  // (A list that has to grow is cleared first, so that it gets exactly the size asked for.)
+  if (out.offsets[m] > out.indices.capacity()) out.indices.clear();
   out.indices.resize(out.offsets[m]);
-  if (withDistances) squaredDistances->resize(out.offsets[m]);
+  if (withDistances) {
+    if (out.offsets[m] > squaredDistances->capacity()) squaredDistances->clear();
+    squaredDistances->resize(out.offsets[m]);
+  }
   tbb::parallel_for(Range(0, chunks, 1), [&](const Range& cr) {
     for (std::size_t chunk = cr.begin(); chunk != cr.end(); ++chunk) {
       const Staged& st = staged[chunk];
@@ -286,12 +342,16 @@ void NeighborGrid::query(std::span<const Vec3f> queries, float radiusMetres, Nei
         std::copy(st.d2.get(), st.d2.get() + st.used, squaredDistances->begin() + at);
     }
   });
+  std::lock_guard<std::mutex> lock(stagingPool_->mutex);
+  if (stagingPool_->buffers.empty()) stagingPool_->buffers.swap(staged);
 }
 
 std::size_t NeighborGrid::memoryBytes() const {
   return (cellStart_.capacity() + sortedIndex_.capacity() + cellOfPoint_.capacity()) *
              sizeof(std::uint32_t) +
-         sortedPoints_.capacity() * sizeof(Vec3f) + reach_.capacity();
+         sortedPoints_.capacity() * sizeof(Vec3f) +
+         (sortedX_.capacity() + sortedY_.capacity() + sortedZ_.capacity()) * sizeof(float) +
+         reach_.capacity();
 }
 
 NeighborLists bruteForceNeighbors(std::span<const Vec3f> queries, std::span<const Vec3f> points,

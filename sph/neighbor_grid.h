@@ -3,6 +3,8 @@
 /// @brief Uniform-grid fixed-radius neighbour search producing CSR neighbour lists.
 
 #include <cstdint>
+#include <memory>
+#include <mutex>
 #include <span>
 #include <vector>
 
@@ -78,8 +80,28 @@ class NeighborGrid {
   std::vector<std::uint32_t> cellStart_;    // size cells + 1
   std::vector<std::uint32_t> sortedIndex_;  // original index of the k-th point in cell order
   std::vector<Vec3f> sortedPoints_;
+  // The same points as coordinate arrays, padded with 3 infinite points (4-wide loads).
+  std::vector<float> sortedX_, sortedY_, sortedZ_;
   std::vector<std::uint32_t> cellOfPoint_;  // scratch: cell of each original point
   std::vector<std::uint8_t> reach_;         // per cell: a point within the build radius (markReach)
+
+ public:
+  /// Staging rows of one query chunk (kept between queries, see stagingPool_).
+  struct Staged {
+    std::unique_ptr<std::uint32_t[]> data;
+    std::unique_ptr<float[]> d2;  // squared distances, when asked for
+    std::size_t capacity = 0, d2Capacity = 0, used = 0;
+  };
+  struct StagingPool {
+    std::mutex mutex;
+    std::vector<Staged> buffers;
+  };
+
+ private:
+  // Staging buffers reused by the next query (fresh large allocations page-fault every
+  // step). A query takes them under the lock and gives them back; a concurrent query
+  // finds the pool empty and allocates its own.
+  std::shared_ptr<StagingPool> stagingPool_ = std::make_shared<StagingPool>();
 };
 
 /// @brief Brute-force O(n m) reference with the same comparison as NeighborGrid::query;

@@ -165,19 +165,15 @@ void Solver::computeDensities() {
   tbb::parallel_for(Range(0, n), [&](const Range& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       float s = vol_[i] * w0;
-      for (std::uint32_t k = ff_.offsets[i], e = ff_.offsets[i + 1]; k < e; ++k) {
-        const float rl = std::sqrt(ffW_[k]);
-        const float w = kernel_.W(rl);
-        ffW_[k] = w;
-        ffGradScale_[k] = kernel_.gradScale(rl);
-        s += vol_[ff_.indices[k]] * w;
+      {
+        const std::uint32_t b = ff_.offsets[i], e = ff_.offsets[i + 1];
+        kernel_.evalSquared(ffW_.data() + b, ffW_.data() + b, ffGradScale_.data() + b, e - b);
+        for (std::uint32_t k = b; k < e; ++k) s += vol_[ff_.indices[k]] * ffW_[k];
       }
-      for (std::uint32_t k = fb_.offsets[i], e = fb_.offsets[i + 1]; k < e; ++k) {
-        const float rl = std::sqrt(fbW_[k]);
-        const float w = kernel_.W(rl);
-        fbW_[k] = w;
-        fbGradScale_[k] = kernel_.gradScale(rl);
-        s += bvol_[fb_.indices[k]] * w;
+      {
+        const std::uint32_t b = fb_.offsets[i], e = fb_.offsets[i + 1];
+        kernel_.evalSquared(fbW_.data() + b, fbW_.data() + b, fbGradScale_.data() + b, e - b);
+        for (std::uint32_t k = b; k < e; ++k) s += bvol_[fb_.indices[k]] * fbW_[k];
       }
       ratio_[i] = s;
       rho[i] = s * rho0;
