@@ -12,6 +12,31 @@ endif()
 option(IL_BUILD_TESTS "Build unit and validation tests" ON)
 option(IL_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)
 option(IL_BUILD_EXAMPLES "Build the example programs" ON)
+# By default the code is compiled for the build machine's CPU, as PCL's
+# PCL_ENABLE_MARCHNATIVE and SPlisHSPlasH's USE_AVX do: the SPH neighbour search then packs
+# its hits with SSSE3 shuffles, and the compiler may use AVX2. Turn it off for binaries
+# that must run on other CPUs (packages, clusters of mixed nodes).
+option(IL_NATIVE_ARCH "Compile for the build machine's CPU (-march=native)" ON)
+
+include(CheckCXXCompilerFlag)
+if(IL_NATIVE_ARCH)
+  check_cxx_compiler_flag(-march=native IL_HAVE_MARCH_NATIVE)
+  if(IL_HAVE_MARCH_NATIVE)
+    add_compile_options(-march=native)
+    # Without AVX-512: GCC 12 warns throughout Eigen's AVX-512 code (-Wmaybe-uninitialized
+    # in its own intrinsics headers), and 512-bit vectors do not pay in these loops.
+    check_cxx_compiler_flag(-mno-avx512f IL_HAVE_NO_AVX512)
+    if(IL_HAVE_NO_AVX512)
+      add_compile_options(-mno-avx512f)
+    endif()
+  endif()
+endif()
+# No fused multiply-add contraction (GCC contracts by default where the CPU has FMA): the
+# numbers, and so the signatures, then do not depend on the CPU the code was built for.
+check_cxx_compiler_flag(-ffp-contract=off IL_HAVE_FP_CONTRACT_OFF)
+if(IL_HAVE_FP_CONTRACT_OFF)
+  add_compile_options(-ffp-contract=off)
+endif()
 
 # OpenVDB ships its find module (and the TBB/Blosc ones it needs) in its CMake folder.
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB /usr/lib/cmake/OpenVDB)

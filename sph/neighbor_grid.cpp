@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -10,8 +11,16 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
-#if defined(__SSE2__)
+// The hand-vectorised paths: SSSE3 (native builds on x86 CPUs since 2006), SSE2 (baseline
+// x86-64 builds) or plain C++ (other CPUs; IL_NO_SIMD forces it, for the tests of it).
+#if !defined(IL_NO_SIMD) && defined(__SSSE3__)
+#define IL_GRID_SIMD 2
+#include <tmmintrin.h>
+#elif !defined(IL_NO_SIMD) && defined(__SSE2__)
+#define IL_GRID_SIMD 1
 #include <emmintrin.h>
+#else
+#define IL_GRID_SIMD 0
 #endif
 
 #include "core/error.h"
@@ -31,6 +40,112 @@ struct Bounds {
 // constant, so the output does not depend on the thread count.
 constexpr std::size_t kQueryChunk = 2048;
 
+// |q - p|^2 in the order Eigen's squaredNorm() sums a 3-vector, x^2 + (y^2 + z^2), and
+// the SIMD paths sum each lane: the same bits as (q - p).squaredNorm().
+inline float squaredDistance(const Vec3f& q, float px, float py, float pz) {
+  const float dx = q.x() - px, dy = q.y() - py, dz = q.z() - pz;
+  return dx * dx + (dy * dy + dz * dz);
+}
+
+// Slots past a row's end that a query may write (4-wide packed stores).
+constexpr std::size_t kRowSlack = 4;
+
+#if IL_GRID_SIMD == 2
+// For each 4-bit hit mask, the byte shuffle that moves the hit lanes (32 bits each) to
+// the front, in lane order.
+struct PackTable {
+  alignas(16) std::uint8_t bytes[16][16];
+  constexpr PackTable() : bytes{} {
+    for (unsigned m = 0; m < 16; ++m) {
+      unsigned o = 0;
+      for (unsigned l = 0; l < 4; ++l)
+        if ((m >> l) & 1u)
+          for (unsigned b = 0; b < 4; ++b) bytes[m][o++] = std::uint8_t(4 * l + b);
+      while (o < 16) bytes[m][o++] = 0x80;
+    }
+  }
+};
+constexpr PackTable kPackLanes;
+#endif
+
+// The x-spans of the grid rows y0..y1 that a query's sphere reaches within one z-slab,
+// all rows of the slab at once (a query visits ~25 rows holding ~4 candidates each, so
+// the per-row set-up costs as much as the candidate tests). In cell units, g the query.
+// A span only has to contain the reached cells: clamping
+// to the grid instead of skipping rows that the sphere misses in x only adds candidates
+// that the exact distance test then rejects.
+class RowSpans {
+ public:
+  // Rows per query: y1 - y0 <= 2 rc + 1 < 8, since the cells are at least half the radius.
+  static constexpr int kLanes = 8;
+
+  RowSpans(const Vec3f& g, int y0, int y1, float xMax) {
+    valid_ = y1 >= y0 ? (1u << (y1 - y0 + 1)) - 1u : 0u;
+#if IL_GRID_SIMD >= 1
+    const __m128 gy = _mm_set1_ps(g.y()), zero = _mm_setzero_ps(), one = _mm_set1_ps(1.f);
+    for (int h = 0; h < 2; ++h) {
+      const __m128 y =
+          _mm_cvtepi32_ps(_mm_add_epi32(_mm_set1_epi32(y0 + 4 * h), _mm_setr_epi32(0, 1, 2, 3)));
+      // Distance from q to the row's cells in y (0 inside them).
+      const __m128 d =
+          _mm_max_ps(_mm_max_ps(_mm_sub_ps(y, gy), _mm_sub_ps(gy, _mm_add_ps(y, one))), zero);
+      gy2_[h] = _mm_mul_ps(d, d);
+    }
+    gx_ = _mm_set1_ps(g.x());
+    xMax_ = _mm_set1_ps(xMax);
+#else
+    for (int l = 0; l < kLanes; ++l) {
+      const float y = float(y0 + l);
+      const float d = std::max({y - g.y(), g.y() - (y + 1.f), 0.f});
+      gy2_[l] = d * d;
+    }
+    gx_ = g.x();
+    xMax_ = xMax;
+#endif
+  }
+
+  /// Bit l set: row y0 + l is reached, with cells x0[l]..x1[l]. remZ = rc2 - (z distance)^2.
+  unsigned slab(float remZ, std::int32_t* x0, std::int32_t* x1) const {
+#if IL_GRID_SIMD >= 1
+    const __m128 rz = _mm_set1_ps(remZ), zero = _mm_setzero_ps();
+    const __m128 r0 = _mm_sub_ps(rz, gy2_[0]), r1 = _mm_sub_ps(rz, gy2_[1]);
+    const unsigned rows = (unsigned(_mm_movemask_ps(_mm_cmpgt_ps(r0, zero))) |
+                           unsigned(_mm_movemask_ps(_mm_cmpgt_ps(r1, zero))) << 4) &
+                          valid_;
+    if (rows == 0) return 0;
+    const __m128 rem[2] = {r0, r1};
+    for (int h = 0; h < 2; ++h) {
+      const __m128 w = _mm_sqrt_ps(_mm_max_ps(rem[h], zero));
+      // Clamped to [0, xMax] before truncating, so truncation is a floor.
+      const __m128 a = _mm_min_ps(_mm_max_ps(_mm_sub_ps(gx_, w), zero), xMax_);
+      const __m128 b = _mm_min_ps(_mm_max_ps(_mm_add_ps(gx_, w), zero), xMax_);
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(x0 + 4 * h), _mm_cvttps_epi32(a));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(x1 + 4 * h), _mm_cvttps_epi32(b));
+    }
+    return rows;
+#else
+    unsigned rows = 0;
+    for (int l = 0; l < kLanes; ++l) {
+      const float rem = remZ - gy2_[l];
+      if (!(rem > 0.f) || !((valid_ >> l) & 1u)) continue;
+      const float w = std::sqrt(rem);
+      x0[l] = std::int32_t(std::clamp(gx_ - w, 0.f, xMax_));
+      x1[l] = std::int32_t(std::clamp(gx_ + w, 0.f, xMax_));
+      rows |= 1u << l;
+    }
+    return rows;
+#endif
+  }
+
+ private:
+  unsigned valid_;
+#if IL_GRID_SIMD >= 1
+  __m128 gy2_[2], gx_, xMax_;
+#else
+  float gy2_[kLanes], gx_, xMax_;
+#endif
+};
+
 }  // namespace
 
 void NeighborGrid::build(std::span<const Vec3f> points, float cellSizeMetres, bool markReach) {
@@ -39,8 +154,7 @@ void NeighborGrid::build(std::span<const Vec3f> points, float cellSizeMetres, bo
                       std::to_string(cellSizeMetres));
   const std::size_t n = points.size();
   if (n >= std::size_t(UINT32_MAX)) throw DataError("NeighborGrid: too many points");
-  sortedIndex_.resize(n);
-  sortedPoints_.resize(n);
+  sortedIndex_.assign(n + 3, 0);  // padded for 4-wide loads, as the coordinates
   sortedX_.resize(n + 3);
   sortedY_.resize(n + 3);
   sortedZ_.resize(n + 3);
@@ -120,7 +234,6 @@ void NeighborGrid::build(std::span<const Vec3f> points, float cellSizeMetres, bo
   tbb::parallel_for(Range(0, n), [&](const Range& r) {
     for (std::size_t k = r.begin(); k != r.end(); ++k) {
       const Vec3f p = points[sortedIndex_[k]];
-      sortedPoints_[k] = p;
       sortedX_[k] = p.x();
       sortedY_[k] = p.y();
       sortedZ_[k] = p.z();
@@ -175,7 +288,7 @@ void NeighborGrid::query(std::span<const Vec3f> queries, float radiusMetres, Nei
                       " exceeds the grid's build radius " + std::to_string(maxRadius_));
   const std::size_t m = queries.size();
   out.offsets.assign(m + 1, 0);
-  if (m == 0 || sortedPoints_.empty()) {
+  if (m == 0 || pointCount() == 0) {
     out.indices.clear();
     if (squaredDistances) squaredDistances->clear();
     return;
@@ -198,7 +311,6 @@ void NeighborGrid::query(std::span<const Vec3f> queries, float radiusMetres, Nei
     // which may alias dims_ (int) and would make the compiler reload them in the row loop.
     const std::uint32_t* cellStart = cellStart_.data();
     const std::uint32_t* sortedIndex = sortedIndex_.data();
-    const Vec3f* sortedPoints = sortedPoints_.data();
     const float* sx = sortedX_.data();
     const float* sy = sortedY_.data();
     const float* sz = sortedZ_.data();
@@ -238,31 +350,29 @@ void NeighborGrid::query(std::span<const Vec3f> queries, float radiusMetres, Nei
         if (q.allFinite()) {
           // Everything in cell units. Clamping to [-2, big] keeps far-away queries from
           // overflowing the int conversion, and makes int(v + 2) - 2 a floor (std::floor
-          // is a library call without SSE4.1, and this runs 25 times per query).
+          // is a library call without SSE4.1).
           const Vec3f g = ((q - origin) * invCell).cwiseMax(-2.f).cwiseMin(bigl);
           auto fl = [](float v) { return int(v + 2.f) - 2; };
           const int z0 = std::max(fl(g.z() - rcl), 0), z1 = std::min(fl(g.z() + rcl), dimZ - 1);
           const int y0 = std::max(fl(g.y() - rcl), 0), y1 = std::min(fl(g.y() + rcl), dimY - 1);
+          const RowSpans spans(g, y0, y1, float(dimX - 1));
           for (int z = z0; z <= z1; ++z) {
             // Distance from q to the slab of cells z (0 inside it), in cell units.
             const float gz = std::max({float(z) - g.z(), g.z() - float(z + 1), 0.f});
             const float remZ = rc2l - gz * gz;
             if (remZ <= 0.f) continue;
-            for (int y = y0; y <= y1; ++y) {
-              const float gy = std::max({float(y) - g.y(), g.y() - float(y + 1), 0.f});
-              const float rem = remZ - gy * gy;
-              if (rem <= 0.f) continue;
-              // Only the x cells the sphere reaches in this row.
-              const float w = std::sqrt(rem);
-              const int x0 = std::max(fl(std::max(g.x() - w, -2.f)), 0);
-              const int x1 = std::min(fl(std::min(g.x() + w, bigl)), dimX - 1);
-              if (x0 > x1) continue;
-              const std::size_t row = (std::size_t(z) * nyl + y) * nxl;
-              const std::uint32_t kb = cellStart[row + x0], ke = cellStart[row + x1 + 1];
+            std::int32_t x0s[RowSpans::kLanes], x1s[RowSpans::kLanes];
+            unsigned rows = spans.slab(remZ, x0s, x1s);
+            const std::size_t slabBase = std::size_t(z) * nyl;
+            for (; rows != 0; rows &= rows - 1) {
+              const int l = std::countr_zero(rows);
+              const std::size_t row = (slabBase + std::size_t(y0 + l)) * nxl;
+              const std::uint32_t kb = cellStart[row + x0s[l]], ke = cellStart[row + x1s[l] + 1];
+              if (kb == ke) continue;
               // Branch-free append: about half the candidates hit, at random, which a
               // branch would mispredict; write always and advance the end on a hit.
-              if (buf.capacity < used + (ke - kb)) {
-                const std::size_t grown = 2 * (used + (ke - kb));
+              if (buf.capacity < used + (ke - kb) + kRowSlack) {
+                const std::size_t grown = 2 * (used + (ke - kb) + kRowSlack);
                 auto bigger = std::make_unique_for_overwrite<std::uint32_t[]>(grown);
                 std::copy(buf.data.get(), buf.data.get() + used, bigger.get());
                 buf.data = std::move(bigger);
@@ -278,7 +388,35 @@ void NeighborGrid::query(std::span<const Vec3f> queries, float radiusMetres, Nei
               if (withDistances) {
                 float* outD2 = buf.d2.get();
                 std::uint32_t k = kb;
-#if defined(__SSE2__)
+#if IL_GRID_SIMD == 2
+                // Four candidates at a time: the same operations per lane as
+                // (q - p).squaredNorm(), which Eigen sums as x^2 + (y^2 + z^2); the hits
+                // are packed to the front with one byte shuffle (the coordinate and index
+                // arrays are padded by 3, the rows by kRowSlack).
+                const __m128 qx = _mm_set1_ps(q.x()), qy = _mm_set1_ps(q.y()),
+                             qz = _mm_set1_ps(q.z()), rr = _mm_set1_ps(r2l);
+                const __m128i selfv = _mm_set1_epi32(std::int32_t(self));
+                for (; k < ke; k += 4) {
+                  const __m128 dx = _mm_sub_ps(qx, _mm_loadu_ps(sx + k));
+                  const __m128 dy = _mm_sub_ps(qy, _mm_loadu_ps(sy + k));
+                  const __m128 dz = _mm_sub_ps(qz, _mm_loadu_ps(sz + k));
+                  const __m128 d2v = _mm_add_ps(_mm_mul_ps(dx, dx),
+                                                _mm_add_ps(_mm_mul_ps(dy, dy), _mm_mul_ps(dz, dz)));
+                  const __m128i jv =
+                      _mm_loadu_si128(reinterpret_cast<const __m128i*>(sortedIndex + k));
+                  const unsigned inRow = ke - k >= 4 ? 15u : (1u << (ke - k)) - 1u;
+                  const unsigned bits =
+                      unsigned(_mm_movemask_ps(_mm_cmplt_ps(d2v, rr))) & inRow &
+                      ~unsigned(_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(jv, selfv))));
+                  const __m128i pack =
+                      _mm_load_si128(reinterpret_cast<const __m128i*>(kPackLanes.bytes[bits]));
+                  _mm_storeu_si128(reinterpret_cast<__m128i*>(out + used),
+                                   _mm_shuffle_epi8(jv, pack));
+                  _mm_storeu_si128(reinterpret_cast<__m128i*>(outD2 + used),
+                                   _mm_shuffle_epi8(_mm_castps_si128(d2v), pack));
+                  used += std::size_t(std::popcount(bits));
+                }
+#elif IL_GRID_SIMD == 1
                 // Four candidates at a time: the same operations per lane as
                 // (q - p).squaredNorm(), which Eigen sums as x^2 + (y^2 + z^2).
                 const __m128 qx = _mm_set1_ps(q.x()), qy = _mm_set1_ps(q.y()),
@@ -303,7 +441,7 @@ void NeighborGrid::query(std::span<const Vec3f> queries, float radiusMetres, Nei
 #endif
                 for (; k < ke; ++k) {
                   const std::uint32_t j = sortedIndex[k];
-                  const float d2 = (q - sortedPoints[k]).squaredNorm();
+                  const float d2 = squaredDistance(q, sx[k], sy[k], sz[k]);
                   out[used] = j;
                   outD2[used] = d2;
                   used += (d2 < r2l) & (j != self);
@@ -312,7 +450,7 @@ void NeighborGrid::query(std::span<const Vec3f> queries, float radiusMetres, Nei
                 for (std::uint32_t k = kb; k < ke; ++k) {
                   const std::uint32_t j = sortedIndex[k];
                   out[used] = j;
-                  used += ((q - sortedPoints[k]).squaredNorm() < r2l) & (j != self);
+                  used += (squaredDistance(q, sx[k], sy[k], sz[k]) < r2l) & (j != self);
                 }
               }
             }
@@ -349,7 +487,6 @@ void NeighborGrid::query(std::span<const Vec3f> queries, float radiusMetres, Nei
 std::size_t NeighborGrid::memoryBytes() const {
   return (cellStart_.capacity() + sortedIndex_.capacity() + cellOfPoint_.capacity()) *
              sizeof(std::uint32_t) +
-         sortedPoints_.capacity() * sizeof(Vec3f) +
          (sortedX_.capacity() + sortedY_.capacity() + sortedZ_.capacity()) * sizeof(float) +
          reach_.capacity();
 }

@@ -65,7 +65,7 @@ class NeighborGrid {
   void query(std::span<const Vec3f> queries, float radiusMetres, NeighborLists& out,
              bool excludeSelf, std::vector<float>* squaredDistances = nullptr) const;
 
-  std::size_t pointCount() const { return sortedIndex_.size(); }
+  std::size_t pointCount() const { return sortedX_.empty() ? 0 : sortedX_.size() - 3; }
   /// Edge of the grid's cells (half the build radius unless the grid had to coarsen).
   float cellSize() const { return cell_; }
   std::size_t cellCount() const { return cellStart_.empty() ? 0 : cellStart_.size() - 1; }
@@ -78,9 +78,9 @@ class NeighborGrid {
   float maxRadius_ = 1.f, cell_ = 1.f, invCell_ = 1.f;
   Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
   std::vector<std::uint32_t> cellStart_;    // size cells + 1
-  std::vector<std::uint32_t> sortedIndex_;  // original index of the k-th point in cell order
-  std::vector<Vec3f> sortedPoints_;
-  // The same points as coordinate arrays, padded with 3 infinite points (4-wide loads).
+  std::vector<std::uint32_t> sortedIndex_;  // original index of the k-th point (+3 padding)
+  // The points in cell order as coordinate arrays, padded with 3 infinite points (4-wide
+  // loads).
   std::vector<float> sortedX_, sortedY_, sortedZ_;
   std::vector<std::uint32_t> cellOfPoint_;  // scratch: cell of each original point
   std::vector<std::uint8_t> reach_;         // per cell: a point within the build radius (markReach)

@@ -7,6 +7,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
+#include "sph/dfsph_pair_sums.h"
 #include "sph/particles.h"
 
 namespace il::sph {
@@ -33,22 +34,6 @@ double mean(std::span<const float> values) {
   return sum / double(values.size());
 }
 
-// A fluid-fluid pair loop on the padded copies. Two accumulators, because one would
-// chain every pair's add behind the previous one (4 cycles each), which bounds these loops
-// more than memory does; the split is fixed by the list, so results do not depend on
-// the thread count.
-template <class PairTerm>
-inline Vec4f sumPairs(std::uint32_t begin, std::uint32_t end, PairTerm term) {
-  Vec4f a0 = Vec4f::Zero(), a1 = Vec4f::Zero();
-  std::uint32_t k = begin;
-  for (; k + 1 < end; k += 2) {
-    a0 += term(k);
-    a1 += term(k + 1);
-  }
-  if (k < end) a0 += term(k);
-  return a0 + a1;
-}
-
 }  // namespace
 
 // sum_j V_j (v_i - v_j) . gradW_ij + sum_b V_b (v_i - v_b) . gradW_ib: the rate of change of
@@ -57,19 +42,14 @@ inline Vec4f sumPairs(std::uint32_t begin, std::uint32_t end, PairTerm term) {
 // do not move within a step), so iterations never walk the boundary lists.
 inline float PressureSolverDFSPH::densityRate(const StepContext& c, std::size_t i) const {
   const NeighborLists& fl = *c.fluid.lists;
-  const std::uint32_t* idx = fl.indices.data();
-  const float* gs = c.fluid.gradScale.data();
-  const float* vol = c.volumes.data();
-  const Vec4f* x = x4_.data();
-  const Vec4f* v = v4_.data();
-  const Vec4f xi = x[i], vi = v[i];
-  // Component-wise V_j gs_ij (v_i - v_j) * (x_i - x_j), summed over the components at
-  // the end: gradW_ij = gs_ij (x_i - x_j).
-  const Vec4f sum = sumPairs(fl.offsets[i], fl.offsets[i + 1], [&](std::uint32_t k) {
-    const std::uint32_t j = idx[k];
-    return Vec4f((vol[j] * gs[k]) * (vi - v[j]).cwiseProduct(xi - x[j]));
-  });
+  const Vec4f xi = x4_[i], vi = v4_[i];
+  const Vec4f sum = detail::densityRateSum(pairArrays(c), fl.offsets[i], fl.offsets[i + 1], xi, vi);
   return sum.sum() + (vi.dot(boundaryGrad_[i]) - boundaryVel_[i]);
+}
+
+detail::DfsphPairArrays PressureSolverDFSPH::pairArrays(const StepContext& c) const {
+  return {c.fluid.lists->indices.data(), c.fluid.gradScale.data(), c.volumes.data(), x4_.data(),
+          v4_.data()};
 }
 
 PressureSolverDFSPH::PressureSolverDFSPH(const SolverSettings& s)
@@ -188,18 +168,12 @@ double PressureSolverDFSPH::computeDensityError(const StepContext& c, double dt)
 void PressureSolverDFSPH::applyStiffness(const StepContext& c, std::span<const float> k,
                                          float scale, float* total) {
   const NeighborLists& fl = *c.fluid.lists;
-  const std::uint32_t* idx = fl.indices.data();
-  const float* gs = c.fluid.gradScale.data();
-  const float* vol = c.volumes.data();
-  const Vec4f* x = x4_.data();
+  const detail::DfsphPairArrays pairs = pairArrays(c);
   tbb::parallel_for(Range(0, c.size()), [&](const Range& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       const float ki = k[i];
-      const Vec4f xi = x[i];
-      Vec4f dv = sumPairs(fl.offsets[i], fl.offsets[i + 1], [&](std::uint32_t n) {
-        const std::uint32_t j = idx[n];
-        return Vec4f((vol[j] * (ki + k[j]) * gs[n]) * (xi - x[j]));
-      });
+      Vec4f dv =
+          detail::stiffnessSum(pairs, k.data(), fl.offsets[i], fl.offsets[i + 1], x4_[i], ki);
       if (ki != 0.f) dv += ki * boundaryGrad_[i];
       v4_[i] -= scale * dv;
       if (total) total[i] += ki;

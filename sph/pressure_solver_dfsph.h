@@ -6,6 +6,10 @@
 
 #include "sph/pressure_solver.h"
 
+namespace il::sph::detail {
+struct DfsphPairArrays;
+}
+
 namespace il::sph {
 
 /// @brief DFSPH of Bender & Koschier, "Divergence-free smoothed particle hydrodynamics",
@@ -27,7 +31,8 @@ namespace il::sph {
 /// Implementation: the iterations work on copies of the positions and velocities padded
 /// to 4 floats (one SSE packet per neighbour), rebuild gradW_ij = gradScale_ij (x_i - x_j)
 /// from them, sum each particle's pairs into two accumulators (a fixed split, so results
-/// do not depend on the thread count), and fold the per-particle update of the stiffness
+/// do not depend on the thread count; AVX2 builds do eight pairs' coefficients at once with
+/// the same result, see sph/dfsph_pair_sums.h), and fold the per-particle update of the stiffness
 /// (k_i = source_i alpha_i, total += k_i) into the pair passes: two passes per iteration.
 ///
 /// The reported pressure is p_i = kappa_i rho0 (rho_i/rho0)^2 with kappa_i the total
@@ -56,6 +61,7 @@ class PressureSolverDFSPH final : public PressureSolver {
   /// Writes v4_ back to ctx.velocities.
   void storeVelocities(StepContext& ctx) const;
   void computeFactors(const StepContext& ctx);
+  detail::DfsphPairArrays pairArrays(const StepContext& ctx) const;
   /// Rate of change of the density ratio of particle i from v4_ (1/s).
   float densityRate(const StepContext& ctx, std::size_t i) const;
   /// source_i = max(0, sum_j V_j (v_i - v_j) . gradW_ij + boundary); mean returned.

@@ -18,6 +18,26 @@ foreach(src ${IL_TEST_SOURCES})
   endif()
 endforeach()
 
+# A native build compiles only the fastest of the neighbour search's hand-vectorised paths;
+# the same tests run against the others: plain C++ (CPUs without SSE) and, on x86-64, the
+# SSE2 path of baseline builds.
+set(IL_GRID_VARIANTS scalar)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+  list(APPEND IL_GRID_VARIANTS sse2)
+endif()
+foreach(variant ${IL_GRID_VARIANTS})
+  set(name sph_neighbor_grid_${variant}_test)
+  add_executable(${name} sph_neighbor_grid_test.cpp ${PROJECT_SOURCE_DIR}/sph/neighbor_grid.cpp)
+  target_compile_options(${name} PRIVATE ${IL_WARNINGS})
+  if(variant STREQUAL "scalar")
+    target_compile_definitions(${name} PRIVATE IL_NO_SIMD)
+  else()
+    target_compile_options(${name} PRIVATE -march=x86-64 -mtune=generic)
+  endif()
+  target_link_libraries(${name} PRIVATE il::core TBB::tbb GTest::gtest_main)
+  gtest_discover_tests(${name} TEST_PREFIX "${variant}." DISCOVERY_TIMEOUT 60)
+endforeach()
+
 if(IL_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "core/random.h"
+#include "sph/dfsph_pair_sums.h"
 #include "sph/neighbor_grid.h"
 #include "sph/solver.h"
 
@@ -103,6 +104,55 @@ void BM_BruteForceReference(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * std::int64_t(pts.size()));
 }
 BENCHMARK(BM_BruteForceReference)->Arg(4096)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// The DFSPH iterations' two pair sums over the neighbour lists of a fluid-like lattice of
+// 59,319 particles, portable loops against the AVX2 ones (argument 1; the same bits). One
+// thread: the figure is the sums' own cost per pair.
+void BM_DfsphPairSums(benchmark::State& state) {
+  using namespace il::sph::detail;
+  const auto pts = fluidLikePoints(59319);
+  NeighborGrid grid;
+  NeighborLists nl;
+  grid.build(pts, kSupport);
+  grid.query(pts, kSupport, nl, true);
+  const std::size_t n = pts.size();
+  il::Rng rng(7);
+  std::vector<Vec4f> x(n), v(n);
+  std::vector<float> vol(n, 1.6e-5f), k(n), gs(nl.pairCount());
+  for (std::size_t i = 0; i < n; ++i) {
+    x[i] = Vec4f(pts[i].x(), pts[i].y(), pts[i].z(), 0.f);
+    v[i] =
+        Vec4f(float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1)), 0.f);
+    k[i] = float(rng.uniform(0, 1e-4));
+  }
+  for (float& g : gs) g = float(rng.uniform(-1e5, 0));
+  const DfsphPairArrays a{nl.indices.data(), gs.data(), vol.data(), x.data(), v.data()};
+  const bool simd = state.range(0) != 0;
+#if !IL_DFSPH_AVX2
+  if (simd) {
+    state.SkipWithError("built without AVX2");
+    return;
+  }
+#endif
+  std::vector<Vec4f> out(n);
+  for (auto _ : state) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t b = nl.offsets[i], e = nl.offsets[i + 1];
+#if IL_DFSPH_AVX2
+      if (simd) {
+        out[i] = densityRateSumAvx2(a, b, e, x[i], v[i]) +
+                 stiffnessSumAvx2(a, k.data(), b, e, x[i], k[i]);
+        continue;
+      }
+#endif
+      out[i] = densityRateSumPortable(a, b, e, x[i], v[i]) +
+               stiffnessSumPortable(a, k.data(), b, e, x[i], k[i]);
+    }
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetItemsProcessed(state.iterations() * std::int64_t(nl.pairCount()));
+}
+BENCHMARK(BM_DfsphPairSums)->ArgName("avx2")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // SPlisHSPlasH's DamBreakModel: a 1 m water cube (39^3 = 59,319 particles of r = 0.0125 m,
 // as SPlisHSPlasH counts it) in the corner of a 4 x 3 x 1.5 m tank. The 40^3 lattice of the
