@@ -101,33 +101,60 @@ struct IndexMapping {
 
 /// @brief Recursive octree subdivision over samples given as finest-level index cells.
 ///
+/// A sample within 5 % of a finest cell of a split plane counts for the children on both
+/// sides of it, not only for the one that holds it. With the paper's rule alone (split
+/// while a cell holds more than one sample) a surface lying on a split plane, as flat faces
+/// at round coordinates do, refines only the side its samples round to, and the other side
+/// keeps coarse sensors right at the surface (sit_chair's seat: 64 sensors with motion at
+/// margin 0.6 against 204 at 0.55; now 205-231 for margins 0.55-0.7). The reach is kept
+/// small on purpose: surfaces that merely pass near a plane refine as in the paper (half a
+/// finest cell gave 53 % more sensors on a sphere and moved the correspondence tests), and
+/// only (nearly) coplanar ones change (+2 % sensors on the sphere, +19 % on the chair).
+/// `Sensor::samples` still counts only the samples inside the sensor.
+///
 /// Leaves are emitted depth first, children in z-y-x bit order (child = x | y<<1 | z<<2),
 /// so the sensor order depends only on the samples.
 class OctreeBuilder {
  public:
-  OctreeBuilder(const IndexMapping& mapping, int maxDepth, std::vector<Vec3i> cells)
-      : maxDepth_(maxDepth), cells_(std::move(cells)), scratch_(cells_.size()) {
+  /// One entry per sample: its finest cell, and its position in index units (the cell's
+  /// coordinates plus the fraction within it).
+  struct Entry {
+    Vec3i cell;
+    Eigen::Vector3d at;
+  };
+
+  OctreeBuilder(const IndexMapping& mapping, int maxDepth, std::vector<Entry> samples)
+      : maxDepth_(maxDepth) {
     for (int a = 0; a < 3; ++a) {
       corners_[a].resize(std::size_t(mapping.n) + 1);
       for (std::int32_t i = 0; i <= mapping.n; ++i)
         corners_[a][std::size_t(i)] = mapping.corner(i, a);
     }
+    levels_.resize(std::size_t(maxDepth) + 1);
+    levels_[0] = std::move(samples);
   }
 
   std::vector<Sensor> run() {
-    split(Vec3i::Zero(), 0, 0, cells_.size());
+    split(Vec3i::Zero(), 0, 0, levels_[0].size());
     return std::move(sensors_);
   }
 
  private:
+  // The samples counting for the node at `level` are levels_[level][first, last); its
+  // children's go to the end of levels_[level + 1] (a sample near a split plane goes to
+  // the children on both sides).
   void split(const Vec3i& origin, int level, std::size_t first, std::size_t last) {
     const std::int32_t size = std::int32_t(1) << (maxDepth_ - level);
+    const std::vector<Entry>& mine = levels_[std::size_t(level)];
     if (last - first <= 1 || level == maxDepth_) {
       Sensor s;
       s.origin = origin;
       s.cells = size;
       s.level = level;
-      s.samples = std::int32_t(last - first);
+      s.samples = 0;
+      for (std::size_t k = first; k < last; ++k)
+        s.samples += ((mine[k].cell.array() >= origin.array()).all() &&
+                      (mine[k].cell.array() < (origin.array() + size)).all());
       Vec3f lo, hi;
       for (int a = 0; a < 3; ++a) {
         lo[a] = corners_[a][std::size_t(origin[a])];
@@ -138,31 +165,35 @@ class OctreeBuilder {
       return;
     }
     const std::int32_t half = size / 2;
-    auto childOf = [&](const Vec3i& c) {
-      return int(c.x() >= origin.x() + half) | (int(c.y() >= origin.y() + half) << 1) |
-             (int(c.z() >= origin.z() + half) << 2);
-    };
-    // Stable counting sort of this node's samples into its eight children.
+    std::vector<Entry>& next = levels_[std::size_t(level) + 1];
+    const std::size_t base = next.size();
+    // Per child, the samples that reach it, in input order (stable: the sensor order
+    // depends only on the samples).
     std::array<std::size_t, 9> begin{};
-    for (std::size_t k = first; k < last; ++k) ++begin[std::size_t(childOf(cells_[k])) + 1];
-    begin[0] = first;
-    for (std::size_t c = 1; c < 9; ++c) begin[c] += begin[c - 1];
-    std::array<std::size_t, 8> fill{};
-    std::copy(begin.begin(), begin.begin() + 8, fill.begin());
-    for (std::size_t k = first; k < last; ++k) {
-      scratch_[fill[std::size_t(childOf(cells_[k]))]++] = cells_[k];
+    for (int c = 0; c < 8; ++c) {
+      begin[std::size_t(c)] = next.size();
+      for (std::size_t k = first; k < last; ++k) {
+        const Entry& e = mine[k];
+        bool reaches = true;
+        for (int a = 0; a < 3 && reaches; ++a) {
+          const std::int32_t mid = origin[a] + half;
+          reaches = ((c >> a) & 1) ? e.cell[a] >= mid || e.at[a] + kPlaneReach >= mid
+                                   : e.cell[a] < mid || e.at[a] - kPlaneReach < mid;
+        }
+        if (reaches) next.push_back(e);
+      }
     }
-    std::copy(scratch_.begin() + std::ptrdiff_t(first), scratch_.begin() + std::ptrdiff_t(last),
-              cells_.begin() + std::ptrdiff_t(first));
+    begin[8] = next.size();
     for (int c = 0; c < 8; ++c) {
       const Vec3i childOrigin = origin + half * Vec3i(c & 1, (c >> 1) & 1, (c >> 2) & 1);
       split(childOrigin, level + 1, begin[std::size_t(c)], begin[std::size_t(c) + 1]);
     }
+    next.resize(base);  // the children are done; their samples are not needed any more
   }
 
+  static constexpr double kPlaneReach = 0.05;  // finest cells, see the class comment
   int maxDepth_;
-  std::vector<Vec3i> cells_;
-  std::vector<Vec3i> scratch_;
+  std::vector<std::vector<Entry>> levels_;
   std::array<std::vector<float>, 3> corners_;
   std::vector<Sensor> sensors_;
 };
@@ -240,20 +271,22 @@ SensorField SensorField::fromSamples(std::vector<Vec3f> samples, const Interacti
   impl.maxDepth = maxDepth;
   impl.mapping = detail::IndexMapping(space.box, maxDepth);
 
-  std::vector<Vec3i> cells;
-  cells.reserve(samples.size());
+  std::vector<detail::OctreeBuilder::Entry> entries;
+  entries.reserve(samples.size());
   std::size_t kept = 0;
   for (const Vec3f& p : samples) {
     openvdb::Coord ijk;
     if (!impl.mapping.toIndex(p, ijk)) continue;
-    cells.emplace_back(ijk.x(), ijk.y(), ijk.z());
+    const Eigen::Vector3d at = (p.cast<double>() - impl.mapping.min.cast<double>())
+                                   .cwiseProduct(impl.mapping.invCell.cast<double>());
+    entries.push_back({Vec3i(ijk.x(), ijk.y(), ijk.z()), at});
     samples[kept++] = p;
   }
   impl.droppedSamples = samples.size() - kept;
   samples.resize(kept);
   impl.samples = std::move(samples);
 
-  impl.sensors = detail::OctreeBuilder(impl.mapping, maxDepth, std::move(cells)).run();
+  impl.sensors = detail::OctreeBuilder(impl.mapping, maxDepth, std::move(entries)).run();
 
   impl.grid = openvdb::Int32Grid::create(-1);
   impl.grid->setName("sensor_index");

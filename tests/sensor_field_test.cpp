@@ -86,14 +86,21 @@ TEST_F(SphereField, LeavesHoldAtMostOneSampleExceptAtMaxDepth) {
   EXPECT_EQ(total, f.surfaceSamples().size());
 
   // Each sample lies in the sensor that counted it, and every split was needed: the
-  // parent cell of each non-root leaf held more than one sample.
+  // parent cell of each non-root leaf, grown by 5 % of a finest cell (the octree's reach
+  // across split planes), held more than one sample.
+  const int n = 1 << f.maxDepth();
+  const Aabb& u = space_.box;
   std::vector<int> counted(f.sensors().size(), 0);
-  std::vector<Vec3i> sampleCells;
+  std::vector<Eigen::Vector3d> sampleAt;  // in finest-cell units
   for (const Vec3f& p : f.surfaceSamples()) {
     const std::int32_t s = f.find(p);
     ASSERT_GE(s, 0);
     ++counted[std::size_t(s)];
-    sampleCells.push_back(f.sensors()[std::size_t(s)].origin);
+    Eigen::Vector3d at;
+    for (int a = 0; a < 3; ++a)
+      at[a] = (double(p[a]) - double(u.min()[a])) *
+              double(float(double(n) / (double(u.max()[a]) - double(u.min()[a]))));
+    sampleAt.push_back(at);
   }
   for (std::size_t s = 0; s < f.sensors().size(); ++s) {
     const Sensor& sensor = f.sensors()[s];
@@ -102,12 +109,14 @@ TEST_F(SphereField, LeavesHoldAtMostOneSampleExceptAtMaxDepth) {
     const std::int32_t parentCells = sensor.cells * 2;
     const Vec3i parentOrigin =
         sensor.origin.unaryExpr([&](int v) { return v & ~(parentCells - 1); });
-    int inParent = 0;
-    for (const Vec3i& c : sampleCells) {
-      inParent += ((c - parentOrigin).array() >= 0).all() &&
-                  ((c - parentOrigin).array() < parentCells).all();
+    int reaching = 0;
+    for (const Eigen::Vector3d& at : sampleAt) {
+      bool in = true;
+      for (int a = 0; a < 3; ++a)
+        in = in && at[a] >= parentOrigin[a] - 0.05 && at[a] < parentOrigin[a] + parentCells + 0.05;
+      reaching += in;
     }
-    EXPECT_GT(inParent, 1) << "sensor " << s << " at level " << sensor.level;
+    EXPECT_GT(reaching, 1) << "sensor " << s << " at level " << sensor.level;
   }
 }
 
@@ -321,13 +330,34 @@ TEST(SensorField, FromSamplesDropsOutsideAndSplitsOnlyWhenNeeded) {
   EXPECT_EQ(two.sensors()[4].origin, Vec3i(0, 0, 16));
   EXPECT_EQ(two.sensors()[1].extent(), Vec3f(1.f, 0.5f, 2.f));
 
-  // Coincident samples cannot be separated: they share one leaf at max depth.
+  // Coincident samples cannot be separated: they share one leaf at max depth. At the
+  // centre of U they lie on all three root split planes, so all eight children count both
+  // and split; each child's sub-cell next to the centre splits again, down to max depth 3:
+  // 8 x 7 leaves at level 2 and 8 x 8 at level 3.
   const SensorField same =
       SensorField::fromSamples({Vec3f(1.f, 0.5f, 2.f), Vec3f(1.f, 0.5f, 2.f)}, space, 3);
   const std::int32_t s = same.find(Vec3f(1.f, 0.5f, 2.f));
   EXPECT_EQ(same.sensors()[std::size_t(s)].level, 3);
   EXPECT_EQ(same.sensors()[std::size_t(s)].samples, 2);
-  EXPECT_EQ(same.sensors().size(), 1u + 7u * 3u);
+  EXPECT_EQ(same.sensors().size(), 8u * 7u + 8u * 8u);
+}
+
+TEST(SensorField, SurfaceOnASplitPlaneRefinesBothSides) {
+  // A flat square exactly on the root's middle plane z = 1 (as flat faces at round
+  // coordinates are): the sensors just above and just below it are the same size. With
+  // the samples counted only on the side they round to, one side stayed at the root's
+  // first split (level 1) right next to the surface.
+  const InteractionSpace space{Aabb(Vec3f::Zero(), Vec3f(2.f, 2.f, 2.f))};
+  std::vector<Vec3f> samples;
+  for (int i = 0; i < 10; ++i)
+    for (int j = 0; j < 10; ++j) samples.push_back(Vec3f(0.5f + 0.1f * i, 0.5f + 0.1f * j, 1.f));
+  const SensorField f = SensorField::fromSamples(samples, space, 6);
+  for (const Vec3f& p : {Vec3f(0.73f, 0.81f, 1.f), Vec3f(1.02f, 0.6f, 1.f)}) {
+    const Sensor& below = f.sensors()[std::size_t(f.find(p - Vec3f(0, 0, 0.01f)))];
+    const Sensor& above = f.sensors()[std::size_t(f.find(p + Vec3f(0, 0, 0.01f)))];
+    EXPECT_GE(below.level, 4);
+    EXPECT_EQ(below.level, above.level) << "at " << p.transpose();
+  }
 }
 
 TEST(SensorField, SettingsValidationNamesField) {
