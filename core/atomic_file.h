@@ -1,8 +1,10 @@
 #pragma once
 /// @file
-/// @brief Atomic file output: write to a temporary file beside the target, then rename.
+/// @brief Atomic, durable file output: write to a temporary file beside the target, fsync
+/// it, rename it onto the target, fsync the folder.
 ///
-/// A crash or kill mid-write leaves either the old file or the new one, never a torn one.
+/// A crash, kill or power loss mid-write leaves either the old file or the new one, never a
+/// torn one; once the call returns, the new file survives a power loss.
 
 #include <filesystem>
 #include <functional>
@@ -11,10 +13,12 @@
 
 namespace il {
 
-/// @brief Calls `write` with a binary stream to `<path>.tmp.<pid>`, flushes it, and renames
-/// it onto `path`. Creates missing parent folders.
-/// @throw IoError naming `path` when the folder, the write or the rename fails. The
-///        temporary file is removed on failure; an existing `path` is left untouched.
+/// @brief Calls `write` with a binary stream to `<path>.tmp.<pid>`, flushes it to disk
+/// (fsync), renames it onto `path` and flushes the folder. Creates missing parent folders.
+/// File systems that do not support fsync (EINVAL) are written without it.
+/// @throw IoError naming `path` when the folder, the write, the fsync or the rename fails.
+///        The temporary file is removed on failure; an existing `path` is left untouched,
+///        except when only the folder's fsync fails (the new file is then in place).
 void writeFileAtomically(const std::filesystem::path& path,
                          const std::function<void(std::ostream&)>& write);
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <cctype>
 #include <cstring>
 #include <limits>
 #include <string>
@@ -53,9 +54,20 @@ TriangleMesh loadMesh(const std::filesystem::path& path) {
 }
 
 void savePly(const std::filesystem::path& path, const TriangleMesh& mesh,
-             std::span<const float> scalars, std::span<const std::array<std::uint8_t, 3>> colors) {
+             std::span<const float> scalars, std::span<const std::array<std::uint8_t, 3>> colors,
+             std::string_view scalarName) {
   const std::string target = path.string();
   const std::size_t n = mesh.vertexCount();
+  // A space or newline would corrupt the header; a repeated name makes readers pick one.
+  const bool nameIsWord =
+      !scalarName.empty() && std::all_of(scalarName.begin(), scalarName.end(), [](char c) {
+        return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+      });
+  constexpr std::array<std::string_view, 6> kTaken = {"x", "y", "z", "red", "green", "blue"};
+  if (!nameIsWord || std::find(kTaken.begin(), kTaken.end(), scalarName) != kTaken.end()) {
+    throw DataError(target + ": savePly got invalid scalar property name '" +
+                    std::string(scalarName) + "'");
+  }
   if (!scalars.empty() && scalars.size() != n) {
     throw DataError(target + ": savePly got " + std::to_string(scalars.size()) + " scalars for " +
                     std::to_string(n) + " vertices");
@@ -80,7 +92,7 @@ void savePly(const std::filesystem::path& path, const TriangleMesh& mesh,
   writeFileAtomically(path, [&](std::ostream& out) {
     out << "ply\nformat binary_little_endian 1.0\ncomment written by interaction landscapes\n";
     out << "element vertex " << n << "\nproperty float x\nproperty float y\nproperty float z\n";
-    if (!scalars.empty()) out << "property float scalar\n";
+    if (!scalars.empty()) out << "property float " << scalarName << "\n";
     if (!colors.empty()) out << "property uchar red\nproperty uchar green\nproperty uchar blue\n";
     out << "element face " << mesh.triangleCount() << "\n";
     out << "property list uchar int vertex_indices\nend_header\n";

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <span>
+#include <string_view>
 
 #include "core/mesh.h"
 
@@ -22,10 +23,14 @@ namespace il {
 TriangleMesh loadMesh(const std::filesystem::path& path);
 
 /// @brief Writes a binary PLY with optional per-vertex scalar and RGB colour, atomically.
-/// @param scalars empty, or one value per vertex (written as property `float scalar`).
+/// @param scalars empty, or one value per vertex (written as property `float <scalarName>`).
 /// @param colors empty, or one RGB triple (0..255) per vertex.
+/// @param scalarName the scalar's property name: letters, digits and `_`, not one of the
+///        other vertex properties (x, y, z, red, green, blue).
+/// @throw DataError when a size or index does not match the mesh, or for a bad scalarName.
 void savePly(const std::filesystem::path& path, const TriangleMesh& mesh,
              std::span<const float> scalars = {},
-             std::span<const std::array<std::uint8_t, 3>> colors = {});
+             std::span<const std::array<std::uint8_t, 3>> colors = {},
+             std::string_view scalarName = "scalar");
 
 }  // namespace il

@@ -19,6 +19,16 @@ using detail::svgHeader;
 using detail::svgHeatColour;
 using detail::svgPaletteColour;
 
+namespace {
+
+/// Legend rows are 18 px apart from y0 + 10; the page grows to hold them all when there are
+/// more entries than the plot is tall.
+int pageHeightForLegend(int height, int y0, std::size_t entries) {
+  return std::max(height, y0 + 18 * static_cast<int>(entries) + 20);
+}
+
+}  // namespace
+
 std::vector<std::size_t> orderByLabel(std::span<const std::string> labels) {
   std::vector<std::size_t> order(labels.size());
   std::iota(order.begin(), order.end(), 0);
@@ -30,8 +40,9 @@ std::vector<std::size_t> orderByLabel(std::span<const std::string> labels) {
 void writePrCurvesSvg(const std::filesystem::path& path, std::span<const PrCurve> curves,
                       const std::string& title) {
   const int plot = 420, margin = 56, legendW = 200;
-  const int width = margin + plot + 30 + legendW, height = 40 + plot + margin + 10;
   const int x0 = margin, y0 = 40;
+  const int width = margin + plot + 30 + legendW;
+  const int height = pageHeightForLegend(40 + plot + margin + 10, y0, curves.size());
   auto xOf = [&](double r) { return x0 + plot * r; };
   auto yOf = [&](double p) { return y0 + plot * (1.0 - p); };
   std::ostringstream svg;
@@ -56,21 +67,29 @@ void writePrCurvesSvg(const std::filesystem::path& path, std::span<const PrCurve
     const PrCurve& curve = curves[c];
     std::ostringstream points, marks;
     for (std::size_t k = 0; k < curve.recall.size() && k < curve.precision.size(); ++k) {
-      if (std::isnan(curve.recall[k]) || std::isnan(curve.precision[k])) continue;
+      if (!std::isfinite(curve.recall[k]) || !std::isfinite(curve.precision[k])) continue;
       const std::string x = svgFixed(xOf(curve.recall[k])), y = svgFixed(yOf(curve.precision[k]));
       points << x << "," << y << " ";
       marks << "<circle cx=\"" << x << "\" cy=\"" << y << "\" r=\"2.5\" fill=\""
             << svgPaletteColour(c) << "\"/>";
     }
-    svg << "<polyline fill=\"none\" stroke=\"" << svgPaletteColour(c)
-        << "\" stroke-width=\"1.8\" points=\"" << points.str() << "\"/>\n"
-        << marks.str() << "\n";
+    // A curve with no finite point keeps its legend entry but draws nothing.
+    svg << "<g class=\"curve\">";
+    if (!marks.str().empty()) {
+      svg << "<polyline fill=\"none\" stroke=\"" << svgPaletteColour(c)
+          << "\" stroke-width=\"1.8\" points=\"" << points.str() << "\"/>\n"
+          << marks.str();
+    }
+    svg << "</g>\n";
+  }
+  svg << "<g class=\"legend\">\n";
+  for (std::size_t c = 0; c < curves.size(); ++c) {
     const int ly = y0 + 10 + 18 * static_cast<int>(c);
     svg << "<rect x=\"" << x0 + plot + 30 << "\" y=\"" << ly - 9 << "\" width=\"12\" height=\"12\" "
         << "fill=\"" << svgPaletteColour(c) << "\"/><text x=\"" << x0 + plot + 48 << "\" y=\""
-        << ly + 1 << "\">" << svgEscaped(curve.name) << "</text>\n";
+        << ly + 1 << "\">" << svgEscaped(curves[c].name) << "</text>\n";
   }
-  svg << "</svg>\n";
+  svg << "</g>\n</svg>\n";
   writeTextAtomically(path, svg.str());
 }
 
@@ -90,23 +109,38 @@ void writeEmbeddingSvg(const std::filesystem::path& path, const Eigen::MatrixXd&
   auto coord = [&](std::size_t i, int axis) {
     return axis < coordinates.cols() ? coordinates(i, axis) : 0.0;
   };
+  auto drawn = [&](std::size_t i) {
+    return std::isfinite(coord(i, 0)) && std::isfinite(coord(i, 1));
+  };
   double lo[2] = {0, 0}, hi[2] = {0, 0};
-  for (int a = 0; a < 2; ++a) {
-    for (std::size_t i = 0; i < n; ++i) {
-      lo[a] = i ? std::min(lo[a], coord(i, a)) : coord(i, a);
-      hi[a] = i ? std::max(hi[a], coord(i, a)) : coord(i, a);
-    }
-  }
-  // One scale for both axes: MDS distances mean the same in every direction.
-  const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], 1e-12});
-  const int plot = 520, margin = 40, legendW = 180;
-  const int width = margin + plot + 30 + legendW, height = 40 + plot + margin;
-  const int x0 = margin, y0 = 40;
-  auto xOf = [&](double v) { return x0 + plot * (0.05 + 0.9 * (v - lo[0]) / extent); };
-  auto yOf = [&](double v) { return y0 + plot * (0.95 - 0.9 * (v - lo[1]) / extent); };
-  std::ostringstream svg;
-  svg << svgHeader(width, height, title, margin) << svgFrame(x0, y0, plot, plot);
+  bool any = false;
+  std::size_t skipped = 0;
   for (std::size_t i = 0; i < n; ++i) {
+    if (!drawn(i)) {
+      ++skipped;
+      continue;
+    }
+    for (int a = 0; a < 2; ++a) {
+      lo[a] = any ? std::min(lo[a], coord(i, a)) : coord(i, a);
+      hi[a] = any ? std::max(hi[a], coord(i, a)) : coord(i, a);
+    }
+    any = true;
+  }
+  // One scale for both axes: MDS distances mean the same in every direction. The points are
+  // centred, so that the narrow axis (or a single point) sits in the middle of the square.
+  const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], 1e-12});
+  const double mid[2] = {0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])};
+  const int plot = 520, margin = 40, legendW = 180;
+  const int x0 = margin, y0 = 40;
+  const int width = margin + plot + 30 + legendW;
+  const int height = pageHeightForLegend(40 + plot + margin, y0, classes.size());
+  auto xOf = [&](double v) { return x0 + plot * (0.5 + 0.9 * (v - mid[0]) / extent); };
+  auto yOf = [&](double v) { return y0 + plot * (0.5 - 0.9 * (v - mid[1]) / extent); };
+  std::ostringstream svg;
+  svg << svgHeader(width, height, title, margin) << svgFrame(x0, y0, plot, plot)
+      << "<g class=\"points\">\n";
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!drawn(i)) continue;
     const std::string x = svgFixed(xOf(coord(i, 0))), y = svgFixed(yOf(coord(i, 1)));
     svg << "<circle cx=\"" << x << "\" cy=\"" << y << "\" r=\"5\" fill=\""
         << svgPaletteColour(classes[labels[i]]) << "\" stroke=\"#333\" stroke-width=\"0.5\"><title>"
@@ -114,14 +148,17 @@ void writeEmbeddingSvg(const std::filesystem::path& path, const Eigen::MatrixXd&
         << "<text x=\"" << x << "\" y=\"" << y << "\" dx=\"7\" dy=\"4\" font-size=\"9\" "
         << "fill=\"#444\">" << svgEscaped(names[i]) << "</text>\n";
   }
+  svg << "</g>\n<g class=\"legend\">\n";
   for (const auto& [label, k] : classes) {
     const int ly = y0 + 10 + 18 * static_cast<int>(k);
     svg << "<circle cx=\"" << x0 + plot + 36 << "\" cy=\"" << ly - 3 << "\" r=\"5\" fill=\""
         << svgPaletteColour(k) << "\"/><text x=\"" << x0 + plot + 48 << "\" y=\"" << ly + 1 << "\">"
         << svgEscaped(label.empty() ? "(no label)" : label) << "</text>\n";
   }
-  svg << "<text x=\"" << x0 << "\" y=\"" << y0 + plot + 24
-      << "\" fill=\"#555\">classical MDS, axes 1 (x) and 2 (y), equal scale</text>\n</svg>\n";
+  svg << "</g>\n<text x=\"" << x0 << "\" y=\"" << y0 + plot + 24
+      << "\" fill=\"#555\">classical MDS, axes 1 (x) and 2 (y), equal scale";
+  if (skipped > 0) svg << "; " << skipped << " points with non-finite coordinates not drawn";
+  svg << "</text>\n</svg>\n";
   writeTextAtomically(path, svg.str());
 }
 
@@ -136,8 +173,10 @@ void writeDistanceMatrixSvg(const std::filesystem::path& path, const DistanceMat
   }
   const std::vector<std::size_t> order = orderByLabel(labels);
   double top = 0.0;
-  for (double v : d.values()) top = std::max(top, v);
-  if (top <= 0.0) top = 1.0;
+  for (double v : d.values()) {
+    if (std::isfinite(v)) top = std::max(top, v);
+  }
+  if (top <= 0.0) top = 1.0;  // all zero (or nothing finite): white, scale 0..1
   // Above kMaxCells items a drawn cell averages a block of items, so that the file stays a
   // few MB (one rect per pair would be 10^6 elements for 1,000 items).
   constexpr std::size_t kMaxCells = 300;
@@ -160,7 +199,7 @@ void writeDistanceMatrixSvg(const std::filesystem::path& path, const DistanceMat
   const double itemSize = static_cast<double>(plot) / std::max<std::size_t>(1, n);
   const int width = left + plot + 90, height = topMargin + plot + 40;
   std::ostringstream svg;
-  svg << svgHeader(width, height, title, left);
+  svg << svgHeader(width, height, title, left) << "<g class=\"cells\">\n";
   for (std::size_t a = 0; a < m; ++a) {
     for (std::size_t b = 0; b < m; ++b) {
       svg << "<rect x=\"" << svgFixed(left + b * cell, 2) << "\" y=\""
@@ -174,6 +213,7 @@ void writeDistanceMatrixSvg(const std::filesystem::path& path, const DistanceMat
       svg << "</rect>\n";
     }
   }
+  svg << "</g>\n<g class=\"classes\">\n";
   // Class blocks: boundaries and one label per block.
   std::size_t start = 0;
   for (std::size_t a = 1; a <= n; ++a) {
@@ -188,15 +228,17 @@ void writeDistanceMatrixSvg(const std::filesystem::path& path, const DistanceMat
         << "</text>\n";
     start = a;
   }
-  // Colour scale.
-  for (int s = 0; s <= 10; ++s) {
-    const double t = s / 10.0;
+  // Colour scale: ten bands from 0 (bottom of the map) to `top` (its top edge), each in the
+  // colour of its middle value.
+  svg << "</g>\n<g class=\"scale\">\n";
+  for (int s = 0; s < 10; ++s) {
     svg << "<rect x=\"" << left + plot + 20 << "\" y=\""
-        << svgFixed(topMargin + plot * (1 - t) - 10) << "\" width=\"16\" height=\""
-        << svgFixed(plot / 10.0 + 0.5) << "\" fill=\"" << svgHeatColour(t) << "\"/>";
+        << svgFixed(topMargin + plot * (9 - s) / 10.0) << "\" width=\"16\" height=\""
+        << svgFixed(plot / 10.0 + 0.5) << "\" fill=\"" << svgHeatColour((s + 0.5) / 10.0) << "\"/>";
   }
-  svg << "<text x=\"" << left + plot + 40 << "\" y=\"" << topMargin + 4 << "\">" << svgFixed(top, 3)
-      << "</text><text x=\"" << left + plot + 40 << "\" y=\"" << topMargin + plot << "\">0</text>\n"
+  svg << "</g>\n<text x=\"" << left + plot + 40 << "\" y=\"" << topMargin + 4 << "\">"
+      << svgFixed(top, 3) << "</text><text x=\"" << left + plot + 40 << "\" y=\""
+      << topMargin + plot << "\">0</text>\n"
       << "<text x=\"" << left << "\" y=\"" << topMargin + plot + 24
       << "\" fill=\"#555\">rows and columns ordered by label</text>\n</svg>\n";
   writeTextAtomically(path, svg.str());

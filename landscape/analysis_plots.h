@@ -18,23 +18,27 @@ namespace il::landscape {
 /// One curve of a precision-recall plot.
 struct PrCurve {
   std::string name;
-  std::vector<double> recall, precision;  ///< same length; NaN points are skipped
+  std::vector<double> recall, precision;  ///< same length; non-finite points are skipped
 };
 
 /// @brief Precision (y) against recall (x), both on [0, 1], one coloured polyline with
-/// markers per curve and a legend.
+/// markers per curve (`<g class="curve">`, empty for a curve without a finite point) and a
+/// legend; the page grows to fit the legend.
 void writePrCurvesSvg(const std::filesystem::path& path, std::span<const PrCurve> curves,
                       const std::string& title);
 
 /// @brief Scatter of the first two columns of `coordinates` (a single column plots on
-/// y = 0), one colour per label with a legend, each point annotated with its name.
+/// y = 0), centred, one scale for both axes, one colour per label with a legend, each point
+/// annotated with its name. Rows with a non-finite coordinate are not drawn; the caption
+/// counts them.
 /// @throw DataError when names, labels and rows differ in count.
 void writeEmbeddingSvg(const std::filesystem::path& path, const Eigen::MatrixXd& coordinates,
                        std::span<const std::string> names, std::span<const std::string> labels,
                        const std::string& title);
 
 /// @brief Heat map of `d`, rows and columns ordered by label (stable: items of one label
-/// keep their order), white = 0 to dark blue = max, with class boundaries and labels.
+/// keep their order), white = 0 to dark blue = the largest finite value (grey: NaN), with
+/// class boundaries and labels. Above 300 items a cell shows the mean of a block of items.
 /// @throw DataError when labels differ in count from the matrix.
 void writeDistanceMatrixSvg(const std::filesystem::path& path, const DistanceMatrix& d,
                             std::span<const std::string> names, std::span<const std::string> labels,

@@ -330,7 +330,7 @@ void writeRegionPly(const std::filesystem::path& path, const TriangleMesh& mesh,
     scalar[v] = static_cast<float>(regions[v]);
     colors[v] = regionColor(regions[v]);
   }
-  savePly(path, mesh, scalar, colors);
+  savePly(path, mesh, scalar, colors, "region");
 }
 
 void writeRegionCsv(const std::filesystem::path& path, const Correspondence& c) {

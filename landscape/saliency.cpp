@@ -362,7 +362,7 @@ std::array<std::uint8_t, 3> viridis(float t) {
 void writeSaliencyPly(const std::filesystem::path& path, const SaliencyMap& map) {
   std::vector<std::array<std::uint8_t, 3>> colors(map.saliency.size());
   for (std::size_t v = 0; v < colors.size(); ++v) colors[v] = viridis(map.saliency[v]);
-  savePly(path, map.mesh, map.saliency, colors);
+  savePly(path, map.mesh, map.saliency, colors, "saliency");
 }
 
 void writeSaliencyVtk(const std::filesystem::path& path, const SaliencyMap& map) {

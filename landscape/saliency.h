@@ -112,7 +112,7 @@ TriangleMesh subdivideToEdgeLength(const TriangleMesh& mesh, float targetEdge,
 /// Viridis colour map (perceptually uniform, colour-blind safe) at t in [0, 1] (clamped).
 std::array<std::uint8_t, 3> viridis(float t);
 
-/// @brief Writes the map as binary PLY: property `scalar` = saliency, RGB = viridis(saliency).
+/// @brief Writes the map as binary PLY: vertex property `saliency`, RGB = viridis(saliency).
 /// @throw IoError naming the file.
 void writeSaliencyPly(const std::filesystem::path& path, const SaliencyMap& map);
 /// @brief Writes the map as VTK POLYDATA with point fields `saliency`, `raw` and one per

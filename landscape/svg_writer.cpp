@@ -1,5 +1,7 @@
 #include "landscape/svg_writer.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -29,7 +31,10 @@ std::string svgEscaped(const std::string& text) {
         out += "&quot;";
         break;
       default:
-        out += c;
+        // XML 1.0 allows no control characters but tab, newline and carriage return, not
+        // even as character references; a stray one would make the whole file unreadable.
+        out +=
+            static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n' && c != '\r' ? '?' : c;
     }
   }
   return out;
@@ -42,6 +47,8 @@ const char* svgPaletteColour(std::size_t k) {
 }
 
 std::string svgHeatColour(double t) {
+  if (std::isnan(t)) return "rgb(190,190,190)";
+  t = std::clamp(t, 0.0, 1.0);
   const int r = static_cast<int>(255 - 230 * t), g = static_cast<int>(255 - 180 * t),
             b = static_cast<int>(255 - 100 * t);
   return "rgb(" + std::to_string(r) + "," + std::to_string(g) + "," + std::to_string(b) + ")";
@@ -56,6 +63,7 @@ std::string svgFrame(int x, int y, int width, int height) {
 std::string svgHeader(int width, int height, const std::string& title, int titleX) {
   std::ostringstream svg;
   svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width << "\" height=\"" << height
+      << "\" viewBox=\"0 0 " << width << " " << height
       << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
       << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
       << "<text x=\"" << titleX << "\" y=\"22\" font-size=\"15\">" << svgEscaped(title)

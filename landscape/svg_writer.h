@@ -13,21 +13,24 @@ namespace il::landscape::detail {
 /// @brief `v` with `digits` decimals ("%.*f"): SVG coordinates need no more than 0.1 px.
 std::string svgFixed(double v, int digits = 1);
 
-/// @brief Text safe inside SVG elements and attributes (<, >, &, " escaped): item names,
+/// @brief Text safe inside SVG elements and attributes (<, >, &, " escaped; control
+/// characters other than tab and newlines, which XML forbids, become '?'): item names,
 /// labels and scene names come from users.
 std::string svgEscaped(const std::string& text);
 
 /// @brief Colour of class or curve `k`: a qualitative palette (Tableau 10), cycled.
 const char* svgPaletteColour(std::size_t k);
 
-/// @brief Heat-map colour "rgb(r,g,b)" for t in [0, 1]: white (0) to dark blue (1).
+/// @brief Heat-map colour "rgb(r,g,b)" for t in [0, 1]: white (0) to dark blue (1); t
+/// outside is clamped, NaN (a missing value) is grey.
 std::string svgHeatColour(double t);
 
 /// @brief The grey outline of a plot area: a `<rect>` element (pixels) and a newline.
 std::string svgFrame(int x, int y, int width, int height);
 
-/// @brief The opening `<svg>` element, a white background and the (escaped) title at
-/// (titleX, 22), all in pixels. The caller closes the document with "</svg>\n".
+/// @brief The opening `<svg>` element (viewBox = the page, so that it scales), a white
+/// background and the (escaped) title at (titleX, 22), all in pixels. The caller closes the
+/// document with "</svg>\n".
 std::string svgHeader(int width, int height, const std::string& title, int titleX);
 
 }  // namespace il::landscape::detail

@@ -3,6 +3,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -100,6 +104,73 @@ TEST(AtomicFile, RenameFailureRemovesTemporary) {
   }
   EXPECT_EQ(entryCount(dir), 1u);
   EXPECT_TRUE(std::filesystem::is_directory(path / "occupied"));
+}
+
+TEST(AtomicFile, ContentIsCompleteAfterManySmallWrites) {
+  const auto dir = freshDir("complete");
+  const auto path = dir / "big.bin";
+  // 4 MiB in 1,021-byte pieces (not a multiple of any buffer size), every byte position-coded.
+  std::string expected(std::size_t{4} << 20, '\0');
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    expected[i] = static_cast<char>((i * 2654435761u) >> 13);
+  }
+  writeFileAtomically(path, [&](std::ostream& out) {
+    for (std::size_t at = 0; at < expected.size(); at += 1021) {
+      out.write(expected.data() + at,
+                static_cast<std::streamsize>(std::min<std::size_t>(1021, expected.size() - at)));
+    }
+  });
+  EXPECT_EQ(std::filesystem::file_size(path), expected.size());
+  EXPECT_TRUE(readFile(path) == expected);  // not EXPECT_EQ: a mismatch would print 8 MiB
+  EXPECT_EQ(entryCount(dir), 1u);
+}
+
+TEST(AtomicFile, RelativePathWithoutFolder) {
+  // No parent folder in the path: the folder that is flushed after the rename is ".".
+  const auto dir = freshDir("relative");
+  const auto previous = std::filesystem::current_path();
+  std::filesystem::current_path(dir);
+  writeTextAtomically("plain.txt", "here");
+  std::filesystem::current_path(previous);
+  EXPECT_EQ(readFile(dir / "plain.txt"), "here");
+  EXPECT_EQ(entryCount(dir), 1u);
+}
+
+/// The outcome of writing into a folder the process may not write to, as an exit code of
+/// the child that tried (see UnwritableFolderIsIoErrorAndKeepsOldFile).
+enum class Unwritable { Ok = 0, NoException = 1, MessageLacksPath = 2, OtherException = 3 };
+
+TEST(AtomicFile, UnwritableFolderIsIoErrorAndKeepsOldFile) {
+  const auto dir = freshDir("unwritable");
+  const auto path = dir / "out.txt";
+  writeTextAtomically(path, "old");
+  ASSERT_EQ(::chmod(dir.c_str(), 0555), 0);
+  // Root writes anywhere, so the attempt runs in a child that drops to `nobody` first
+  // (a forked child also keeps the lost privileges out of the other tests).
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    if (::geteuid() == 0 && (::setgid(65534) != 0 || ::setuid(65534) != 0)) ::_exit(99);
+    Unwritable result = Unwritable::Ok;
+    try {
+      writeTextAtomically(path, "new content");
+      result = Unwritable::NoException;
+    } catch (const IoError& e) {
+      if (std::string(e.what()).find(path.string()) == std::string::npos)
+        result = Unwritable::MessageLacksPath;
+    } catch (...) {
+      result = Unwritable::OtherException;
+    }
+    ::_exit(static_cast<int>(result));
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ::chmod(dir.c_str(), 0755);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), static_cast<int>(Unwritable::Ok))
+      << "1: no exception, 2: message lacks the path, 3: not IoError, 99: setuid failed";
+  EXPECT_EQ(readFile(path), "old");
+  EXPECT_EQ(entryCount(dir), 1u);
 }
 
 TEST(ReadFile, MissingFileNamesIt) {

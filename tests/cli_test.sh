@@ -52,8 +52,8 @@ expect_error "garbage signature" "not valid JSON" info "$out/err"
 
 expect_error "saliency of a missing scene" "no such scene file" saliency "$out/nope.json" -o "$out/x"
 
-# Saliency: a PLY whose vertices carry the saliency. The writer (core savePly, see
-# docs/saliency.md) names the per-vertex value `scalar`, next to its viridis RGB.
+# Saliency: a PLY whose vertices carry the saliency, as vertex property `saliency` next to
+# its viridis RGB (docs/saliency.md).
 "$bin" saliency sweep_chair -o "$out/sal" -q --no-visuals > /dev/null 2> "$out/err"
 check "saliency exits 0" test $? -eq 0
 check "saliency writes saliency.ply" test -s "$out/sal/saliency.ply"
@@ -62,7 +62,7 @@ ply_vertex_has() {  # ply_vertex_has FILE PROPERTY: the header's vertex element 
   head -c 4096 "$1" | tr -d '\r' | awk -v p="$2" '/^element vertex/ { v = 1; next }
     /^element/ { v = 0 } v && $1 == "property" && $NF == p { f = 1 } /^end_header/ { exit !f }'
 }
-check "saliency.ply has a vertex property for the saliency" ply_vertex_has "$out/sal/saliency.ply" scalar
+check "saliency.ply has a vertex property for the saliency" ply_vertex_has "$out/sal/saliency.ply" saliency
 check "saliency.ply has vertex colours" ply_vertex_has "$out/sal/saliency.ply" red
 
 # Correspondence of the sweep on two chairs (the library one and another seed of the family).

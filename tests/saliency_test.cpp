@@ -2,6 +2,7 @@
 // equals a scan over all cells and a hand computation; files are deterministic.
 #include "landscape/saliency.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -22,6 +23,9 @@
 
 namespace il::landscape {
 namespace {
+
+using ::testing::HasSubstr;
+using ::testing::Not;
 
 const std::filesystem::path kDir = std::filesystem::path(IL_TEST_OUTPUT_DIR) / "saliency";
 
@@ -206,6 +210,10 @@ TEST(Saliency, PlyIsBitIdenticalAtOneAndTwoThreadsAndRoundTrips) {
     bytes[threads - 1] = readFile(path);
   }
   EXPECT_EQ(bytes[0], bytes[1]);
+  // The per-vertex value is named for what it is, right after the position.
+  const std::string header = bytes[0].substr(0, bytes[0].find("end_header\n"));
+  EXPECT_THAT(header, HasSubstr("property float z\nproperty float saliency\nproperty uchar red"));
+  EXPECT_THAT(header, Not(HasSubstr("scalar")));
   const TriangleMesh loaded = loadMesh(kDir / "threads1.ply");
   EXPECT_EQ(loaded.vertexCount(), map.mesh.vertexCount());
   EXPECT_EQ(loaded.triangleCount(), map.mesh.triangleCount());
