@@ -56,7 +56,7 @@ Dataset readDataset(const fs::path& dir) {
     nlohmann::json j;
     try {
       j = nlohmann::json::parse(line);
-    } catch (const nlohmann::json::parse_error& e) {
+    } catch (const nlohmann::json::exception& e) {  // also number overflow
       throw IoError(where + ": not valid JSON (" + e.what() + ")");
     }
     if (!j.is_object()) throw IoError(where + ": must be a JSON object");

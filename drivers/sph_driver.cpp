@@ -18,6 +18,46 @@ std::string indexed(const std::string& path, const char* key, std::size_t i) {
   return path + "/" + key + "/" + std::to_string(i);
 }
 
+// Distance (m) between two boxes, 0 where they touch or overlap.
+double gapBetween(const Vec3d& aMin, const Vec3d& aMax, const Vec3d& bMin, const Vec3d& bMax) {
+  const Vec3d gap = (bMin - aMax).cwiseMax(aMin - bMax).cwiseMax(0.0);
+  return gap.norm();
+}
+
+std::string boxText(const Vec3d& min, const Vec3d& max) {
+  std::ostringstream os;
+  os << "min (" << min.transpose() << "), max (" << max.transpose() << ")";
+  return os.str();
+}
+
+// Fluid that starts or is born out of the kill box's reach is deleted at once: a scene
+// whose only fluid source is such a one would run to the end with no fluid and say nothing.
+void requireInsideKillBox(const SphDriverSettings& s, const std::string& path) {
+  const sph::RegionBox& k = *s.kill_box;
+  const std::string killBox = " lies outside kill_box (" + boxText(k.min, k.max) +
+                              "): every particle would be deleted as it is born";
+  for (std::size_t i = 0; i < s.fluid_blocks.size(); ++i) {
+    const SphFluidBlock& b = s.fluid_blocks[i];
+    // Lattice sites sit one radius inside the block, so a block that only touches is out.
+    const bool overlaps =
+        (b.min.array() < k.max.array()).all() && (b.max.array() > k.min.array()).all();
+    if (!overlaps) throw ConfigError(indexed(path, "fluid_blocks", i) + killBox);
+  }
+  // Particles are born up to 2r ahead of their site and move less than 2r in the step
+  // before the sinks first see them: beyond 4r from the kill box none can get in.
+  const double reach = 4.0 * s.solver.particle_radius;
+  for (std::size_t i = 0; i < s.emitters.size(); ++i) {
+    double gap = 0.0;
+    if (const auto* box = std::get_if<sph::BoxEmitterSettings>(&s.emitters[i])) {
+      gap = gapBetween(box->min, box->max, k.min, k.max);
+    } else {
+      const auto& nozzle = std::get<sph::NozzleEmitterSettings>(s.emitters[i]);
+      gap = gapBetween(nozzle.centre, nozzle.centre, k.min, k.max) - nozzle.radius_metres;
+    }
+    if (gap > reach) throw ConfigError(indexed(path, "emitters", i) + killBox);
+  }
+}
+
 std::filesystem::path framePath(const std::filesystem::path& dir, const char* stem,
                                 std::size_t frame) {
   char name[64];
@@ -39,7 +79,10 @@ void SphDriverSettings::validate(const std::string& path) const {
     std::visit([&](const auto& e) { e.validate(indexed(path, "emitters", i)); }, emitters[i]);
   }
   for (std::size_t i = 0; i < sinks.size(); ++i) sinks[i].validate(indexed(path, "sinks", i));
-  if (kill_box) kill_box->validate(path + "/kill_box");
+  if (kill_box) {
+    kill_box->validate(path + "/kill_box");
+    requireInsideKillBox(*this, path);
+  }
   if (wind_tunnel) {
     wind_tunnel->validate(path + "/wind_tunnel");
     if (!solver.gravity.isZero()) {
@@ -116,13 +159,13 @@ SphDriver::SphDriver(SphDriverSettings settings, std::vector<SphBoundaryMesh> bo
   // the particles in id order, so that the solver's memory order does not matter).
   std::vector<ParticleId> pool(s.ids().begin(), s.ids().end());
   std::sort(pool.begin(), pool.end());
-  const std::size_t want = settings_.tracked_particle_count;
-  if (want > 0) {
-    slots_.assign(want, kVacant);
-    for (std::size_t k = 0; k < want && k < pool.size(); ++k) {
-      std::swap(pool[k], pool[k + rng_.below(pool.size() - k)]);
-      slots_[k] = pool[k];
-    }
+  // Slots exist only for particles that were there to fill them (updateTracked appends the
+  // rest as fluid is born), so that a count far above the fluid ever present costs nothing.
+  const std::size_t want = std::min<std::size_t>(settings_.tracked_particle_count, pool.size());
+  slots_.resize(want);
+  for (std::size_t k = 0; k < want; ++k) {
+    std::swap(pool[k], pool[k + rng_.below(pool.size() - k)]);
+    slots_[k] = pool[k];
   }
   flow_->takeBorn();  // the t = 0 fluid is in the pool already
   updateTracked();
@@ -166,13 +209,17 @@ void SphDriver::updateTracked() {
   // emitted since the previous capture step that are still alive.
   std::erase_if(born, [&](ParticleId id) { return indexOfId_[id] < 0; });
   std::size_t next = 0;
+  auto pick = [&] {
+    std::swap(born[next], born[next + rng_.below(born.size() - next)]);
+    return born[next++];
+  };
   for (ParticleId& slot : slots_) {
     if (slot != kVacant && indexOfId_[slot] >= 0) continue;
     slot = kVacant;
-    if (next >= born.size()) continue;
-    std::swap(born[next], born[next + rng_.below(born.size() - next)]);
-    slot = born[next++];
+    if (next < born.size()) slot = pick();
   }
+  while (slots_.size() < settings_.tracked_particle_count && next < born.size())
+    slots_.push_back(pick());
 
   const auto x = solver_->positions();
   const auto v = solver_->velocities();

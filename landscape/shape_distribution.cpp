@@ -154,7 +154,7 @@ ShapeDistribution shapeDistributionFromJson(const std::string& text, const std::
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
     throw IoError(source + ": not valid JSON (" + e.what() + ")");
   }
   auto need = [&](const char* key) -> const nlohmann::json& {

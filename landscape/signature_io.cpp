@@ -164,7 +164,7 @@ Signature fromJson(const json& j, const std::string& source, bool withHistograms
 json parse(const std::string& text, const std::string& source) {
   try {
     return json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw IoError(source + ": not valid JSON (" + e.what() + ")");
   }
 }

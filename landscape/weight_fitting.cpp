@@ -217,7 +217,7 @@ AttributeWeights readWeightsFile(const std::filesystem::path& path) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(readFile(path));
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
     throw IoError(file + ": not valid JSON (" + e.what() + ")");
   }
   if (!j.is_object()) throw IoError(file + ": must hold a JSON object");

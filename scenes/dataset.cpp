@@ -445,7 +445,7 @@ DatasetSpec loadDatasetSpec(const fs::path& path) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(readFile(path));
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // also number overflow
     throw IoError(file + ": not valid JSON (" + e.what() + ")");
   }
   const fs::path dir = fs::absolute(path).parent_path();

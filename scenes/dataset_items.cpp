@@ -134,7 +134,7 @@ std::string firstDifference(const Json& a, const Json& b) {
 Json readJson(const fs::path& path) {
   try {
     return Json::parse(readFile(path));
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // also number overflow
     throw IoError(path.string() + ": not valid JSON (" + e.what() + ")");
   }
 }
@@ -150,7 +150,7 @@ std::vector<Json> readJsonLines(const fs::path& path) {
     if (line.empty()) continue;
     try {
       out.push_back(Json::parse(line));
-    } catch (const Json::parse_error& e) {
+    } catch (const Json::exception& e) {  // also number overflow
       throw IoError(path.string() + ":" + std::to_string(n) + ": not valid JSON (" + e.what() +
                     ")");
     }

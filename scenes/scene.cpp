@@ -74,6 +74,11 @@ void readMesh(ObjectReader& r, MeshSpec& m, const std::filesystem::path& sceneDi
     }
   } else {
     m.resolved = std::filesystem::absolute(sceneDir / m.mesh).lexically_normal();
+    // Checked here, where the JSON path is known (a boundary's or stirrer's mesh would
+    // otherwise fail later, named by its file alone).
+    if (!std::filesystem::is_regular_file(m.resolved))
+      throw IoError(file + ": " + r.childPath("mesh") + ": " + m.resolved.string() +
+                    ": no such file");
   }
 }
 
@@ -324,7 +329,7 @@ Scene parseScene(const std::string& text, const std::filesystem::path& source) {
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e999
     throw IoError(file + ": not valid JSON (" + e.what() + ")");
   }
   const std::filesystem::path dir = std::filesystem::absolute(source).parent_path();

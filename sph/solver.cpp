@@ -83,7 +83,10 @@ std::size_t Solver::addBoundary(const TriangleMesh& mesh, const std::string& nam
   // 1.5 r as SPlisHSPlasH's regular triangle sampling: finer than the fluid spacing 2r, so
   // that the boundary density has no holes a particle could slip through between samples.
   boundaries_.push_back(std::make_unique<BoundaryObject>(name, mesh, 1.5f * radius_, kernel_));
-  boundaryDirty_ = true;
+  // Placed now, not at the next step: boundaryPositions() of a solver that has not stepped
+  // yet (the t = 0 boundary frame a driver writes) must hold them. Their grid waits for
+  // the step.
+  placeBoundaryParticles();
   return boundaries_.size() - 1;
 }
 
@@ -96,7 +99,7 @@ void Solver::setBoundaryTransform(std::size_t index, const Affine3f& worldFromOb
     throw ConfigError("setBoundaryTransform: boundary '" + boundaries_[index]->name() +
                       "' got a non-finite pose or velocity");
   boundaries_[index]->setMotion(worldFromObject, linear, angular);
-  boundaryDirty_ = true;
+  placeBoundaryParticles();
 }
 
 void Solver::addForce(std::shared_ptr<NonPressureForce> force) {
@@ -109,6 +112,13 @@ void Solver::addStepCallback(StepCallback callback) {
 
 void Solver::updateBoundaryParticles() {
   if (!boundaryDirty_) return;
+  placeBoundaryParticles();
+  boundaryGrid_.build(bx_, support_, /*markReach=*/true);
+  boundaryDirty_ = false;
+}
+
+void Solver::placeBoundaryParticles() {
+  boundaryDirty_ = true;  // the grid follows at the next step
   std::size_t total = 0;
   for (const auto& b : boundaries_) total += b->size();
   bx_.resize(total);
@@ -134,8 +144,6 @@ void Solver::updateBoundaryParticles() {
     });
     base += b.size();
   }
-  boundaryGrid_.build(bx_, support_, /*markReach=*/true);
-  boundaryDirty_ = false;
 }
 
 void Solver::findNeighbors() {

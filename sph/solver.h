@@ -105,7 +105,9 @@ class Solver {
                             const Vec3f& angularVelocityRadiansPerSecond);
   std::size_t boundaryCount() const { return boundaries_.size(); }
   const BoundaryObject& boundary(std::size_t index) const { return *boundaries_.at(index); }
-  /// World positions of all boundary particles (objects in the order added).
+  /// World positions of all boundary particles (objects in the order added), from the moment
+  /// a boundary is added: at the pose of the last setBoundaryTransform or, after a step, at
+  /// the pose that step started from.
   std::span<const Vec3f> boundaryPositions() const { return bx_; }
   std::span<const float> boundaryVolumes() const { return bvol_; }
 
@@ -152,7 +154,11 @@ class Solver {
  private:
   /// `remainingSeconds`: time left to advance()'s target (infinity for step()).
   double stepLimited(double maxTimeStepSeconds, double remainingSeconds);
+  /// Places the boundary particles (if moved) and rebuilds their grid: once per step.
   void updateBoundaryParticles();
+  /// World positions, velocities and attributes of every boundary particle; marks the grid
+  /// for the next step.
+  void placeBoundaryParticles();
   void findNeighbors();
   void computeDensities();
   StepContext context();

@@ -77,11 +77,19 @@ TEST(Scene, UnknownAndIllTypedKeysNameTheJsonPath) {
                            "/drivers/0/type");
   expectError<ConfigError>(R"({"drivers": []})", "/object/mesh is required");
   expectError<IoError>("{ \"object\": ", "not valid JSON");
+  // A number beyond double range is nlohmann's out_of_range, not a parse_error.
+  std::string overflow = minimalScene();
+  overflow.replace(overflow.find("\"translate\": [1, 0, 0]"), 22, "\"translate\": [1e999, 0, 0]");
+  expectError<IoError>(overflow, "bad.json: not valid JSON");
   EXPECT_THROW(loadScene(kDir / "missing.json"), IoError);
 }
 
 TEST(Scene, MissingEmptyAndNanMeshesGiveTheirErrors) {
   expectError<IoError>(minimalScene("no_such_mesh.obj"), "no_such_mesh.obj");
+  expectError<IoError>(R"({ "object": { "mesh": "builtin:cup" }, "drivers": [ { "type": "sph",
+                           "boundaries": [ { "mesh": "no_tank.obj", "container": true } ] } ] })",
+                       "/drivers/0/boundaries/0/mesh: ");
+  expectError<IoError>(minimalScene("no_such_mesh.obj"), "no_such_mesh.obj: no such file");
   writeTextAtomically(kDir / "empty.obj", "# nothing\n");
   writeTextAtomically(kDir / "empty.json", minimalScene("empty.obj"));
   EXPECT_THROW(loadScene(kDir / "empty.json").object.load(), DataError);

@@ -83,6 +83,7 @@ TEST(SignatureIo, BadFilesNameTheFileAndPath) {
     }
   };
   expectError("{not json", "not valid JSON");
+  expectError("{\"format_version\": 1e999}", "not valid JSON");  // out of double range
   std::string good = signatureToJson(sample());
   std::string missing = good;
   missing.replace(missing.find("\"bins\""), 6, "\"binz\"");

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <map>
 #include <set>
 
@@ -116,6 +117,63 @@ TEST(SphDriver, WindTunnelNeedsZeroGravity) {
 }
 
 const std::filesystem::path kDir = std::filesystem::path(IL_TEST_OUTPUT_DIR) / "sph_driver";
+
+TEST(SphDriver, TrackedCountFarAboveTheFluidAllocatesNothingForIt) {
+  SphDriverSettings s = jetWithSink();
+  s.tracked_particle_count = std::numeric_limits<std::size_t>::max() / 2;  // past max_size()
+  SphDriver driver(s, {});
+  for (int k = 0; k < 8; ++k) driver.advance(0.025);
+  EXPECT_GT(driver.particles().size(), 0u);
+  EXPECT_EQ(driver.particles().size(), driver.solver().particleCount());
+}
+
+TEST(SphDriver, BoundaryFrameZeroHoldsTheBoundaryParticles) {
+  SphDriverSettings s;
+  s.solver.particle_radius = 0.01;
+  s.fluid_blocks.push_back({Vec3d(-0.05, -0.05, 0.0), Vec3d(0.05, 0.05, 0.05), Vec3d::Zero()});
+  s.frames_directory = kDir / "frame_zero";
+  s.frames_per_second = 10;
+  std::filesystem::remove_all(s.frames_directory);
+  std::vector<SphBoundaryMesh> tank{
+      {"tank", sph::makeBoxMesh(Aabb(Vec3f(-0.1f, -0.1f, -0.02f), Vec3f(0.1f, 0.1f, 0.1f))), true}};
+  const SphDriver driver(s, tank);
+  const std::size_t expected = driver.solver().boundary(0).size();
+  ASSERT_GT(expected, 0u);
+  EXPECT_EQ(driver.solver().boundaryPositions().size(), expected);  // before any step
+  const std::string vtk = readFile(s.frames_directory / "boundary_000000.vtk");
+  EXPECT_NE(vtk.find("POINTS " + std::to_string(expected) + " float"), std::string::npos);
+}
+
+TEST(SphDriver, FluidSourcesOutOfTheKillBoxReachAreErrors) {
+  auto expectError = [](const SphDriverSettings& s, const std::string& needle) {
+    try {
+      s.validate("/drivers/0");
+      FAIL() << "expected an error naming " << needle;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle + " lies outside kill_box"), std::string::npos)
+          << e.what();
+    }
+  };
+  SphDriverSettings nozzle = jetWithSink();  // kill box [-1, 1]^2 x [0, 1], r = 0.01
+  std::get<sph::NozzleEmitterSettings>(nozzle.emitters[0]).centre = Vec3d(2, 0, 0.3);
+  expectError(nozzle, "/drivers/0/emitters/0");
+  // Just outside, within the radius + 4 r a particle can cover before the sinks see it.
+  std::get<sph::NozzleEmitterSettings>(nozzle.emitters[0]).centre = Vec3d(1.06, 0, 0.3);
+  EXPECT_NO_THROW(nozzle.validate("/drivers/0"));
+
+  SphDriverSettings box = jetWithSink();
+  sph::BoxEmitterSettings e;
+  e.min = Vec3d(0, 0, -0.5);
+  e.max = Vec3d(0.1, 0.1, -0.1);
+  box.emitters.push_back(e);
+  expectError(box, "/drivers/0/emitters/1");
+
+  SphDriverSettings block = jetWithSink();
+  block.fluid_blocks.push_back({Vec3d(0, 0, -0.2), Vec3d(0.1, 0.1, 0.0), Vec3d::Zero()});
+  expectError(block, "/drivers/0/fluid_blocks/0");  // touching the kill box is not enough
+  block.fluid_blocks[0].max.z() = 0.05;
+  EXPECT_NO_THROW(block.validate("/drivers/0"));
+}
 
 TEST(SphScene, TinyPourThroughTheRunnerGivesASignatureAndFrames) {
   const std::string text = R"({
