@@ -19,23 +19,28 @@ option(IL_BUILD_EXAMPLES "Build the example programs" ON)
 option(IL_NATIVE_ARCH "Compile for the build machine's CPU (-march=native)" ON)
 
 include(CheckCXXCompilerFlag)
+# The instruction-set flags are usage requirements of every module (il_flags, linked
+# PUBLIC): code that includes our headers must be compiled with them too, or Eigen would
+# align 32-byte types such as Matrix4f differently (32 bytes with AVX, 16 without) in its
+# code and ours, and structs holding them would differ in layout.
+add_library(il_flags INTERFACE)
 if(IL_NATIVE_ARCH)
   check_cxx_compiler_flag(-march=native IL_HAVE_MARCH_NATIVE)
   if(IL_HAVE_MARCH_NATIVE)
-    add_compile_options(-march=native)
+    target_compile_options(il_flags INTERFACE -march=native)
     # Without AVX-512: GCC 12 warns throughout Eigen's AVX-512 code (-Wmaybe-uninitialized
     # in its own intrinsics headers), and 512-bit vectors do not pay in these loops.
     check_cxx_compiler_flag(-mno-avx512f IL_HAVE_NO_AVX512)
     if(IL_HAVE_NO_AVX512)
-      add_compile_options(-mno-avx512f)
+      target_compile_options(il_flags INTERFACE -mno-avx512f)
     endif()
   endif()
 endif()
 # No fused multiply-add contraction (GCC contracts by default where the CPU has FMA): the
-# numbers, and so the signatures, then do not depend on the CPU the code was built for.
+# SPH loops then round the same in native and portable builds.
 check_cxx_compiler_flag(-ffp-contract=off IL_HAVE_FP_CONTRACT_OFF)
 if(IL_HAVE_FP_CONTRACT_OFF)
-  add_compile_options(-ffp-contract=off)
+  target_compile_options(il_flags INTERFACE -ffp-contract=off)
 endif()
 
 # OpenVDB ships its find module (and the TBB/Blosc ones it needs) in its CMake folder.
@@ -61,7 +66,7 @@ function(il_add_module name)
   add_library(il::${name} ALIAS il_${name})
   target_include_directories(il_${name} PUBLIC ${PROJECT_SOURCE_DIR})
   target_compile_options(il_${name} PRIVATE ${IL_WARNINGS})
-  target_link_libraries(il_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  target_link_libraries(il_${name} PUBLIC il_flags ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
 endfunction()
 
 add_subdirectory(core)
