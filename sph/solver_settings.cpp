@@ -27,6 +27,10 @@ void SolverSettings::validate(const std::string& path,
     require(std::isfinite(v) && v > 0, path, field, v, "must be positive and finite");
   };
   positive(particle_radius, "particle_radius");
+  // The solver computes in float: kernel gradients scale as 1/r^5 and volumes as r^3,
+  // which leave float's range outside about these bounds.
+  require(particle_radius >= 1e-6 && particle_radius <= 1e3, path, "particle_radius",
+          particle_radius, "must be in [1e-6, 1000] m (the solver computes in single precision)");
   positive(rest_density, "rest_density");
   if (!Kernel::isKnown(kernel))
     throw ConfigError(path + "/kernel: unknown kernel '" + kernel +

@@ -34,6 +34,14 @@ TEST(SolverSettings, ValidateNamesTheJsonPath) {
   s.kernel = "poly6";
   EXPECT_THROW(s.validate(), ConfigError);
   s = SolverSettings{};
+  s.particle_radius = 1e-300;  // positive, but zero as a float
+  try {
+    s.validate("/sph");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/sph/particle_radius"), std::string::npos) << e.what();
+  }
+  s = SolverSettings{};
   s.max_iterations = 1;  // below min_iterations: reported, not clamped
   EXPECT_THROW(s.validate(), ConfigError);
   EXPECT_THROW(Solver{s}, ConfigError);
