@@ -50,26 +50,40 @@ inline Vec4f sumInTwoChains(std::uint32_t begin, std::uint32_t end, Term term) {
   return a0 + a1;
 }
 
+// The scalar coefficients of pair k (the AVX2 versions compute the same per lane).
+inline float densityRateCoefficient(const DfsphPairArrays& a, std::uint32_t k) {
+  return a.volumes[a.indices[k]] * a.gradScale[k];
+}
+inline float stiffnessCoefficient(const DfsphPairArrays& a, const float* stiffness, std::uint32_t k,
+                                  float ki) {
+  const std::uint32_t j = a.indices[k];
+  return a.volumes[j] * (ki + stiffness[j]) * a.gradScale[k];
+}
+
+// The terms of pair k.
+inline Vec4f densityRateTerm(const DfsphPairArrays& a, std::uint32_t k, const Vec4f& xi,
+                             const Vec4f& vi) {
+  const std::uint32_t j = a.indices[k];
+  return densityRateCoefficient(a, k) * (vi - a.v[j]).cwiseProduct(xi - a.x[j]);
+}
+inline Vec4f stiffnessTerm(const DfsphPairArrays& a, const float* stiffness, std::uint32_t k,
+                           const Vec4f& xi, float ki) {
+  return stiffnessCoefficient(a, stiffness, k, ki) * (xi - a.x[a.indices[k]]);
+}
+
 /// sum_k (V_j gs_k) (v_i - v_j) * (x_i - x_j), component-wise: its component sum is the
 /// fluid part of the rate of change of the density ratio.
 inline Vec4f densityRateSumPortable(const DfsphPairArrays& a, std::uint32_t begin,
                                     std::uint32_t end, const Vec4f& xi, const Vec4f& vi) {
-  const auto term = [&](std::uint32_t k) {
-    const std::uint32_t j = a.indices[k];
-    return Vec4f((a.volumes[j] * a.gradScale[k]) * (vi - a.v[j]).cwiseProduct(xi - a.x[j]));
-  };
-  return sumInTwoChains(begin, end, term);
+  return sumInTwoChains(begin, end, [&](std::uint32_t k) { return densityRateTerm(a, k, xi, vi); });
 }
 
 /// sum_k V_j (k_i + k_j) gs_k (x_i - x_j): the fluid part of the stiffness's velocity change.
 inline Vec4f stiffnessSumPortable(const DfsphPairArrays& a, const float* stiffness,
                                   std::uint32_t begin, std::uint32_t end, const Vec4f& xi,
                                   float ki) {
-  const auto term = [&](std::uint32_t k) {
-    const std::uint32_t j = a.indices[k];
-    return Vec4f((a.volumes[j] * (ki + stiffness[j]) * a.gradScale[k]) * (xi - a.x[j]));
-  };
-  return sumInTwoChains(begin, end, term);
+  return sumInTwoChains(begin, end,
+                        [&](std::uint32_t k) { return stiffnessTerm(a, stiffness, k, xi, ki); });
 }
 
 #if IL_DFSPH_AVX2
@@ -117,15 +131,11 @@ inline Vec4f densityRateSumAvx2(const DfsphPairArrays& a, std::uint32_t begin, s
     for (int p = 0; p < 4; ++p) add(avx2::couple(c, p), k + 2 * p);
   }
   for (; k + 1 < end; k += 2) {
-    const float c0 = a.volumes[a.indices[k]] * a.gradScale[k];
-    const float c1 = a.volumes[a.indices[k + 1]] * a.gradScale[k + 1];
-    add(_mm256_setr_m128(_mm_set1_ps(c0), _mm_set1_ps(c1)), k);
+    add(_mm256_setr_m128(_mm_set1_ps(densityRateCoefficient(a, k)),
+                         _mm_set1_ps(densityRateCoefficient(a, k + 1))),
+        k);
   }
-  Vec4f last = Vec4f::Zero();
-  if (k < end) {
-    const std::uint32_t j = a.indices[k];
-    last = (a.volumes[j] * a.gradScale[k]) * (vi - a.v[j]).cwiseProduct(xi - a.x[j]);
-  }
+  const Vec4f last = k < end ? densityRateTerm(a, k, xi, vi) : Vec4f::Zero();
   return avx2::finish(acc, k, end, last);
 }
 
@@ -146,14 +156,11 @@ inline Vec4f stiffnessSumAvx2(const DfsphPairArrays& a, const float* stiffness, 
                                    _mm256_loadu_ps(a.gradScale + k));
     for (int p = 0; p < 4; ++p) add(avx2::couple(c, p), k + 2 * p);
   }
-  const auto coefficient = [&](std::uint32_t n) {
-    const std::uint32_t j = a.indices[n];
-    return a.volumes[j] * (ki + stiffness[j]) * a.gradScale[n];
-  };
   for (; k + 1 < end; k += 2)
-    add(_mm256_setr_m128(_mm_set1_ps(coefficient(k)), _mm_set1_ps(coefficient(k + 1))), k);
-  Vec4f last = Vec4f::Zero();
-  if (k < end) last = coefficient(k) * (xi - a.x[a.indices[k]]);
+    add(_mm256_setr_m128(_mm_set1_ps(stiffnessCoefficient(a, stiffness, k, ki)),
+                         _mm_set1_ps(stiffnessCoefficient(a, stiffness, k + 1, ki))),
+        k);
+  const Vec4f last = k < end ? stiffnessTerm(a, stiffness, k, xi, ki) : Vec4f::Zero();
   return avx2::finish(acc, k, end, last);
 }
 #endif

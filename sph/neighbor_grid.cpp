@@ -71,9 +71,9 @@ constexpr PackTable kPackLanes;
 // The x-spans of the grid rows y0..y1 that a query's sphere reaches within one z-slab,
 // all rows of the slab at once (a query visits ~25 rows holding ~4 candidates each, so
 // the per-row set-up costs as much as the candidate tests). In cell units, g the query.
-// A span only has to contain the reached cells: clamping
-// to the grid instead of skipping rows that the sphere misses in x only adds candidates
-// that the exact distance test then rejects.
+// A span only has to contain the reached cells: clamping to the grid instead of skipping
+// rows that the sphere misses in x only adds candidates that the exact distance test then
+// rejects.
 class RowSpans {
  public:
   // Rows per query: y1 - y0 <= 2 rc + 1 < 8, since the cells are at least half the radius.

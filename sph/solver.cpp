@@ -111,13 +111,14 @@ void Solver::addStepCallback(StepCallback callback) {
 }
 
 void Solver::updateBoundaryParticles() {
+  if (!boundaryPlaced_) placeBoundaryParticles();
   if (!boundaryDirty_) return;
-  placeBoundaryParticles();
   boundaryGrid_.build(bx_, support_, /*markReach=*/true);
   boundaryDirty_ = false;
 }
 
 void Solver::placeBoundaryParticles() {
+  boundaryPlaced_ = true;
   boundaryDirty_ = true;  // the grid follows at the next step
   std::size_t total = 0;
   for (const auto& b : boundaries_) total += b->size();
@@ -284,7 +285,7 @@ void Solver::advanceKinematicBoundaries(double dt) {
     if (angle > 0.f) t.linear() = Eigen::AngleAxisf(angle, w.normalized()) * t.linear();
     t.translation() += b->linearVelocity() * float(dt);
     b->setMotion(t, b->linearVelocity(), w);
-    boundaryDirty_ = true;
+    boundaryPlaced_ = false;  // placed by the next step, which starts from this pose
   }
 }
 

@@ -154,7 +154,8 @@ class Solver {
  private:
   /// `remainingSeconds`: time left to advance()'s target (infinity for step()).
   double stepLimited(double maxTimeStepSeconds, double remainingSeconds);
-  /// Places the boundary particles (if moved) and rebuilds their grid: once per step.
+  /// Places the boundary particles (if moved since they were placed) and rebuilds their
+  /// grid (if they changed): once per step.
   void updateBoundaryParticles();
   /// World positions, velocities and attributes of every boundary particle; marks the grid
   /// for the next step.
@@ -197,7 +198,8 @@ class Solver {
   std::vector<float> bvol_;
   std::vector<std::uint32_t> bObject_;    // owning object of each boundary particle
   std::vector<std::uint32_t> bTriangle_;  // its closest triangle in that object's mesh
-  bool boundaryDirty_ = true;
+  bool boundaryPlaced_ = true;            // bx_, bv_ match the boundaries' poses
+  bool boundaryDirty_ = true;             // boundaryGrid_ does not match bx_
 
   double time_ = 0, lastDt_ = 0;
   // The last step's size before it was cut to land on an advance() target: the growth
