@@ -1,5 +1,5 @@
-cmake_minimum_required(VERSION 3.20)
-project(InteractionLandscapes VERSION 0.1.0 LANGUAGES CXX)
+cmake_minimum_required(VERSION 3.21)
+project(InteractionLandscapes VERSION 0.2.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -9,9 +9,11 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-option(IL_BUILD_TESTS "Build unit and validation tests" ON)
-option(IL_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)
-option(IL_BUILD_EXAMPLES "Build the example programs" ON)
+# Tests, benchmarks and examples are built when this is the top-level project, and off
+# by default under a consumer's add_subdirectory().
+option(IL_BUILD_TESTS "Build unit and validation tests" ${PROJECT_IS_TOP_LEVEL})
+option(IL_BUILD_BENCHMARKS "Build Google Benchmark programs" ${PROJECT_IS_TOP_LEVEL})
+option(IL_BUILD_EXAMPLES "Build the example programs" ${PROJECT_IS_TOP_LEVEL})
 # By default the code is compiled for the build machine's CPU, as PCL's
 # PCL_ENABLE_MARCHNATIVE and SPlisHSPlasH's USE_AVX do: the SPH neighbour search then packs
 # its hits with SSSE3 shuffles, and the compiler may use AVX2. Turn it off for binaries
@@ -19,6 +21,7 @@ option(IL_BUILD_EXAMPLES "Build the example programs" ON)
 option(IL_NATIVE_ARCH "Compile for the build machine's CPU (-march=native)" ON)
 
 include(CheckCXXCompilerFlag)
+include(GNUInstallDirs)
 # The instruction-set flags are usage requirements of every module (il_flags, linked
 # PUBLIC): code that includes our headers must be compiled with them too, or Eigen would
 # align 32-byte types such as Matrix4f differently (32 bytes with AVX, 16 without) in its
@@ -59,12 +62,27 @@ find_package(ZLIB REQUIRED)
 
 set(IL_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
 
-# il_add_module(NAME SOURCES... DEPS ...): one static library per top-level module folder.
+# Every header is spelled with the project prefix, `#include "il/sph/solver.h"`, in the
+# project and in a consumer's code alike, so that the names cannot collide with a user's own
+# `core/` or `scenes/` folders. The module folders stay at the top level of the source
+# tree; the build tree gets an include root whose `il/<module>` entries link to them, and
+# the install puts the headers under `<prefix>/include/il/<module>/` (docs/embedding.md).
+set(IL_MODULES core sph drivers landscape analysis scenes apps)
+set(IL_BUILD_INCLUDE_DIR ${PROJECT_BINARY_DIR}/include)
+file(MAKE_DIRECTORY ${IL_BUILD_INCLUDE_DIR}/il)
+foreach(module ${IL_MODULES})
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${module} ${IL_BUILD_INCLUDE_DIR}/il/${module} SYMBOLIC)
+endforeach()
+
+# il_add_module(NAME SOURCES... DEPS ...): one static library per top-level module folder,
+# il_NAME in the build, il::NAME for users (alias here, exported name when installed).
 function(il_add_module name)
   cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(il_${name} STATIC ${ARG_SOURCES})
   add_library(il::${name} ALIAS il_${name})
-  target_include_directories(il_${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  set_target_properties(il_${name} PROPERTIES EXPORT_NAME ${name})
+  target_include_directories(il_${name} PUBLIC $<BUILD_INTERFACE:${IL_BUILD_INCLUDE_DIR}>
+                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_options(il_${name} PRIVATE ${IL_WARNINGS})
   target_link_libraries(il_${name} PUBLIC il_flags ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
 endfunction()
@@ -73,6 +91,7 @@ add_subdirectory(core)
 add_subdirectory(sph)
 add_subdirectory(drivers)
 add_subdirectory(landscape)
+add_subdirectory(analysis)
 add_subdirectory(scenes)
 add_subdirectory(apps)
 

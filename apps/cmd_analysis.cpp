@@ -12,25 +12,25 @@
 
 #include <nlohmann/json.hpp>
 
-#include "apps/command.h"
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/hash.h"
-#include "core/mesh_io.h"
-#include "landscape/analysis_plots.h"
-#include "landscape/distance_matrix.h"
-#include "landscape/embedding.h"
-#include "landscape/prediction.h"
-#include "landscape/retrieval.h"
-#include "landscape/shape_distribution.h"
-#include "landscape/signature_io.h"
-#include "landscape/weight_fitting.h"
+#include "il/analysis/analysis_plots.h"
+#include "il/analysis/distance_matrix.h"
+#include "il/analysis/embedding.h"
+#include "il/analysis/prediction.h"
+#include "il/analysis/retrieval.h"
+#include "il/analysis/shape_distribution.h"
+#include "il/analysis/weight_fitting.h"
+#include "il/apps/command.h"
+#include "il/core/atomic_file.h"
+#include "il/core/error.h"
+#include "il/core/hash.h"
+#include "il/core/mesh_io.h"
+#include "il/landscape/signature_io.h"
 
 namespace il::apps {
 namespace {
 
 namespace fs = std::filesystem;
-using landscape::DistanceMatrix;
+using analysis::DistanceMatrix;
 
 /// The done items of a dataset, in index order.
 struct Dataset {
@@ -95,17 +95,17 @@ std::vector<landscape::Signature> readSignatures(const Dataset& ds) {
   return sigs;
 }
 
-landscape::D2Options d2Options(const CommonOptions& common) {
-  landscape::D2Options o;
+analysis::D2Options d2Options(const CommonOptions& common) {
+  analysis::D2Options o;
   if (common.seed) o.seed = *common.seed;
   return o;
 }
 
 /// D2 of each item's object.ply, cached in OUT/d2_cache/<item>.d2.json; a cache entry is
 /// reused only when the mesh bytes (hash) and every D2 option match.
-std::vector<landscape::ShapeDistribution> readD2(const Dataset& ds, const fs::path& out,
-                                                 const landscape::D2Options& options) {
-  std::vector<landscape::ShapeDistribution> d2;
+std::vector<analysis::ShapeDistribution> readD2(const Dataset& ds, const fs::path& out,
+                                                const analysis::D2Options& options) {
+  std::vector<analysis::ShapeDistribution> d2;
   for (std::size_t i = 0; i < ds.items.size(); ++i) {
     if (ds.meshes[i].empty()) {
       throw IoError((ds.dir / "index.jsonl").string() + ": item \"" + ds.items[i] +
@@ -116,7 +116,7 @@ std::vector<landscape::ShapeDistribution> readD2(const Dataset& ds, const fs::pa
     if (fs::exists(cache)) {
       std::string stored;
       try {
-        auto c = landscape::shapeDistributionFromJson(readFile(cache), cache.string(), &stored);
+        auto c = analysis::shapeDistributionFromJson(readFile(cache), cache.string(), &stored);
         if (stored == hash && c.options.pairs == options.pairs && c.options.bins == options.bins &&
             c.options.normalization == options.normalization && c.options.range == options.range &&
             c.options.seed == options.seed) {
@@ -127,8 +127,8 @@ std::vector<landscape::ShapeDistribution> readD2(const Dataset& ds, const fs::pa
         // A damaged cache entry is recomputed, not an error: it is ours, not the user's.
       }
     }
-    d2.push_back(landscape::computeD2(loadMesh(ds.meshes[i]), options));
-    writeTextAtomically(cache, landscape::shapeDistributionToJson(d2.back(), hash));
+    d2.push_back(analysis::computeD2(loadMesh(ds.meshes[i]), options));
+    writeTextAtomically(cache, analysis::shapeDistributionToJson(d2.back(), hash));
   }
   return d2;
 }
@@ -164,8 +164,8 @@ fs::path outputDir(const AnalysisArgs& a) {
 
 landscape::AttributeWeights resolveWeights(const AnalysisArgs& a) {
   landscape::AttributeWeights w;
-  if (!a.weights_file.empty()) w = landscape::readWeightsFile(a.weights_file);
-  if (!a.weights.empty()) w = landscape::parseWeightSpec(a.weights, "--weights", w);
+  if (!a.weights_file.empty()) w = analysis::readWeightsFile(a.weights_file);
+  if (!a.weights.empty()) w = analysis::parseWeightSpec(a.weights, "--weights", w);
   return w;
 }
 
@@ -185,12 +185,12 @@ DistanceMatrix datasetDistances(const Dataset& ds, const AnalysisArgs& a,
                                 const CommonOptions& common) {
   if (useD2(a)) {
     const auto d2 = readD2(ds, outputDir(a), d2Options(common));
-    return landscape::pairwiseDistances(d2.size(), [&](std::size_t i, std::size_t j) {
-      return landscape::d2Distance(d2[i], d2[j]);
+    return analysis::pairwiseDistances(d2.size(), [&](std::size_t i, std::size_t j) {
+      return analysis::d2Distance(d2[i], d2[j]);
     });
   }
   const auto sigs = readSignatures(ds);
-  return landscape::signatureDistanceMatrix(sigs, resolveWeights(a), -1, ds.items);
+  return analysis::signatureDistanceMatrix(sigs, resolveWeights(a), -1, ds.items);
 }
 
 void printQuery(const Dataset& ds, const AnalysisArgs& a, const CommonOptions& common) {
@@ -206,8 +206,8 @@ void printQuery(const Dataset& ds, const AnalysisArgs& a, const CommonOptions& c
     const auto d2 = readD2(ds, outputDir(a), d2Options(common));
     const auto q = self != static_cast<std::size_t>(-1)
                        ? d2[self]
-                       : landscape::computeD2(loadMesh(a.query), d2Options(common));
-    for (std::size_t j = 0; j < d.size(); ++j) d[j] = landscape::d2Distance(q, d2[j]);
+                       : analysis::computeD2(loadMesh(a.query), d2Options(common));
+    for (std::size_t j = 0; j < d.size(); ++j) d[j] = analysis::d2Distance(q, d2[j]);
   } else {
     const auto sigs = readSignatures(ds);
     const auto w = resolveWeights(a);
@@ -224,7 +224,7 @@ void printQuery(const Dataset& ds, const AnalysisArgs& a, const CommonOptions& c
   }
   std::printf("rank  distance     label  item\n");
   std::size_t rank = 0;
-  for (const auto& nb : landscape::nearestNeighbours(d, a.k, self)) {
+  for (const auto& nb : analysis::nearestNeighbours(d, a.k, self)) {
     std::printf("%4zu  %.9f  %s  %s\n", ++rank, nb.distance, ds.labels[nb.index].c_str(),
                 ds.items[nb.index].c_str());
   }
@@ -233,15 +233,15 @@ void printQuery(const Dataset& ds, const AnalysisArgs& a, const CommonOptions& c
 void fitWeights(const Dataset& ds, const AnalysisArgs& a, const CommonOptions& common) {
   if (useD2(a)) throw ConfigError("--fit-weights applies to signatures, not to --descriptor d2");
   const auto sigs = readSignatures(ds);
-  landscape::WeightFitOptions o;
+  analysis::WeightFitOptions o;
   o.train_fraction = a.train_fraction;
   o.seed = common.seed.value_or(1);
   o.initial = resolveWeights(a);
   o.validate("--fit-weights");
-  const auto perAttribute = landscape::attributeDistanceMatrices(sigs, -1, ds.items);
-  const auto r = landscape::fitWeights(perAttribute, ds.labels, o);
+  const auto perAttribute = analysis::attributeDistanceMatrices(sigs, -1, ds.items);
+  const auto r = analysis::fitWeights(perAttribute, ds.labels, o);
   const fs::path file = outputDir(a) / "weights.json";
-  landscape::writeWeightsFile(file, r.weights, &r);
+  analysis::writeWeightsFile(file, r.weights, &r);
   std::printf("split (seed %llu): %zu training, %zu held-out items\n",
               static_cast<unsigned long long>(o.seed), r.split.train.size(), r.split.test.size());
   std::printf("mAP            initial   fitted\n");
@@ -255,8 +255,8 @@ void fitWeights(const Dataset& ds, const AnalysisArgs& a, const CommonOptions& c
   std::printf("\nwrote %s\n", file.string().c_str());
 }
 
-std::vector<landscape::PrCurve> prCurves(const landscape::RetrievalEvaluation& r) {
-  std::vector<landscape::PrCurve> curves;
+std::vector<analysis::PrCurve> prCurves(const analysis::RetrievalEvaluation& r) {
+  std::vector<analysis::PrCurve> curves;
   for (const auto& c : r.classes) {
     if (c.queries) curves.push_back({c.label, r.recall_levels, c.precision_at});
   }
@@ -271,7 +271,7 @@ void retrieve(const AnalysisArgs& a, const CommonOptions& common) {
   if (a.fit) return fitWeights(ds, a, common);
   const fs::path out = outputDir(a);
   const DistanceMatrix d = datasetDistances(ds, a, common);
-  const auto r = landscape::evaluateRetrieval(d, ds.labels);
+  const auto r = analysis::evaluateRetrieval(d, ds.labels);
   std::ostringstream pr, map;
   pr << "class,recall,precision\n";
   auto curveRows = [&](const std::string& name, const std::vector<double>& p) {
@@ -295,8 +295,8 @@ void retrieve(const AnalysisArgs& a, const CommonOptions& common) {
   writeTextAtomically(out / "pr_curve.csv", pr.str());
   writeTextAtomically(out / "map.csv", map.str());
   const auto curves = prCurves(r);
-  landscape::writePrCurvesSvg(out / "pr_curve.svg", curves,
-                              "retrieval (" + a.descriptor + "): " + ds.dir.filename().string());
+  analysis::writePrCurvesSvg(out / "pr_curve.svg", curves,
+                             "retrieval (" + a.descriptor + "): " + ds.dir.filename().string());
   std::printf("%zu items, %zu classes, descriptor %s\n", ds.items.size(), r.classes.size(),
               a.descriptor.c_str());
   for (const auto& c : r.classes) {
@@ -310,8 +310,8 @@ void embed(const AnalysisArgs& a, const CommonOptions& common) {
   const Dataset ds = readDataset(a.dataset);
   const fs::path out = outputDir(a);
   const DistanceMatrix d = datasetDistances(ds, a, common);
-  const auto e = landscape::classicalMds(d, 2);
-  const auto ratios = landscape::classDistanceRatios(d, ds.labels);
+  const auto e = analysis::classicalMds(d, 2);
+  const auto ratios = analysis::classDistanceRatios(d, ds.labels);
   std::ostringstream emb, dist, ratio, eig;
   emb << "item,label,x,y\n";
   dist << "item";
@@ -325,7 +325,7 @@ void embed(const AnalysisArgs& a, const CommonOptions& common) {
     dist << "\n";
   }
   ratio << "label,items,internal_mean,external_mean,ratio\n";
-  auto ratioRow = [&](const landscape::ClassDistanceRatio& c) {
+  auto ratioRow = [&](const analysis::ClassDistanceRatio& c) {
     ratio << csvField(c.label) << "," << c.items << "," << num(c.internal_mean) << ","
           << num(c.external_mean) << "," << num(c.ratio) << "\n";
   };
@@ -339,15 +339,15 @@ void embed(const AnalysisArgs& a, const CommonOptions& common) {
   writeTextAtomically(out / "class_ratio.csv", ratio.str());
   writeTextAtomically(out / "mds_eigenvalues.csv", eig.str());
   const std::string name = ds.dir.filename().string() + " (" + a.descriptor + ")";
-  landscape::writeEmbeddingSvg(out / "embedding.svg", e.coordinates, ds.items, ds.labels,
-                               "MDS embedding: " + name);
-  landscape::writeDistanceMatrixSvg(out / "distances.svg", d, ds.items, ds.labels,
-                                    "distances: " + name);
+  analysis::writeEmbeddingSvg(out / "embedding.svg", e.coordinates, ds.items, ds.labels,
+                              "MDS embedding: " + name);
+  analysis::writeDistanceMatrixSvg(out / "distances.svg", d, ds.items, ds.labels,
+                                   "distances: " + name);
   std::printf("MDS: 2 axes show %.1f %% of the eigenvalue mass (eigenvalues %.4g, %.4g)\n",
               100.0 * e.explained, e.eigenvalues[0],
               e.eigenvalues.size() > 1 ? e.eigenvalues[1] : 0.0);
   std::printf("class                 internal   external   external/internal\n");
-  auto print = [](const landscape::ClassDistanceRatio& c) {
+  auto print = [](const analysis::ClassDistanceRatio& c) {
     std::printf("  %-18s  %.6f   %.6f   %s\n", c.label.c_str(), c.internal_mean, c.external_mean,
                 num(c.ratio).c_str());
   };
@@ -363,16 +363,16 @@ void predict(const AnalysisArgs& a, const CommonOptions& common) {
   const Dataset ds = readDataset(a.dataset);
   const fs::path out = outputDir(a);
   const auto sigs = readSignatures(ds);
-  landscape::PredictionOptions o;
+  analysis::PredictionOptions o;
   o.weights = resolveWeights(a);
   o.neighbours = a.neighbours;
   o.validate("predict");
-  const auto results = landscape::evaluatePrediction(sigs, ds.labels, o, ds.items);
+  const auto results = analysis::evaluatePrediction(sigs, ds.labels, o, ds.items);
   std::ostringstream csv;
   csv << "spans";
   for (double r : o.retrieval.recall_levels) csv << ",precision_at_recall_" << num(r);
   csv << ",map,accuracy\n";
-  std::vector<landscape::PrCurve> curves;
+  std::vector<analysis::PrCurve> curves;
   std::printf("k spans  precision@recall0.5  mAP      %d-NN accuracy\n", o.neighbours);
   for (const auto& r : results) {
     csv << r.spans;
@@ -382,11 +382,11 @@ void predict(const AnalysisArgs& a, const CommonOptions& common) {
                       r.retrieval.recall_levels, r.retrieval.precision_at});
     std::printf(
         "  %2d     %.4f               %.4f   %.4f\n", r.spans,
-        landscape::precisionAtRecall(r.retrieval.recall_levels, r.retrieval.precision_at, 0.5),
+        analysis::precisionAtRecall(r.retrieval.recall_levels, r.retrieval.precision_at, 0.5),
         r.retrieval.map, r.accuracy);
   }
   writeTextAtomically(out / "predict.csv", csv.str());
-  landscape::writePrCurvesSvg(
+  analysis::writePrCurvesSvg(
       out / "predict.svg", curves,
       "prediction from the first k time spans: " + ds.dir.filename().string());
   std::printf("wrote %s\n", out.string().c_str());

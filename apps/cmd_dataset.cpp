@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "apps/command.h"
-#include "core/error.h"
-#include "scenes/dataset.h"
+#include "il/apps/command.h"
+#include "il/core/error.h"
+#include "il/scenes/dataset.h"
 
 namespace il::apps {
 namespace {
@@ -123,6 +123,7 @@ void runDatasetCommand(const DatasetArgs& args, const CommonOptions& common) {
   scenes::DatasetRunOptions options;
   options.output_dir = args.output;
   options.shard = scenes::ShardSpec::parse(args.shard, "--shard");
+  options.drivers = common.drivers;
   double ranSeconds = 0.0;
   std::size_t ran = 0;
   if (!common.quiet) {

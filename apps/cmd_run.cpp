@@ -4,13 +4,13 @@
 #include <iostream>
 #include <string>
 
-#include "apps/command.h"
-#include "core/error.h"
-#include "landscape/signature.h"
-#include "landscape/signature_io.h"
-#include "landscape/weight_fitting.h"
-#include "scenes/runner.h"
-#include "scenes/scene.h"
+#include "il/analysis/weight_fitting.h"
+#include "il/apps/command.h"
+#include "il/core/error.h"
+#include "il/landscape/signature.h"
+#include "il/landscape/signature_io.h"
+#include "il/scenes/runner.h"
+#include "il/scenes/scene.h"
 
 namespace il::apps {
 namespace {
@@ -54,7 +54,8 @@ struct RunArgs {
 };
 
 void runScene(const RunArgs& args, const CommonOptions& common) {
-  const scenes::Scene scene = scenes::loadScene(scenes::resolveScenePath(args.scene));
+  const scenes::Scene scene =
+      scenes::loadScene(scenes::resolveScenePath(args.scene), common.drivers);
   scenes::RunOptions options;
   options.output_dir = args.output;
   options.seed = common.seed;
@@ -82,9 +83,9 @@ void compareSignatures(const CompareArgs& args) {
   const auto a = landscape::readSignature(args.a);
   const auto b = landscape::readSignature(args.b);
   landscape::AttributeWeights w;
-  if (!args.weights_file.empty()) w = landscape::readWeightsFile(args.weights_file);
+  if (!args.weights_file.empty()) w = analysis::readWeightsFile(args.weights_file);
   // --weights overrides single attributes of the defaults or of the file's weights.
-  if (!args.weights.empty()) w = landscape::parseWeightSpec(args.weights, "--weights", w);
+  if (!args.weights.empty()) w = analysis::parseWeightSpec(args.weights, "--weights", w);
   const double d = landscape::distance(a, b, w, args.span);
   std::printf("%.9g\n", d);
   if (!args.detail) return;

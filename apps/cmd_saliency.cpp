@@ -6,13 +6,13 @@
 #include <memory>
 #include <string>
 
-#include "apps/command.h"
-#include "core/error.h"
-#include "landscape/correspondence.h"
-#include "landscape/saliency.h"
-#include "landscape/weight_fitting.h"
-#include "scenes/runner.h"
-#include "scenes/scene.h"
+#include "il/analysis/correspondence.h"
+#include "il/analysis/saliency.h"
+#include "il/analysis/weight_fitting.h"
+#include "il/apps/command.h"
+#include "il/core/error.h"
+#include "il/scenes/runner.h"
+#include "il/scenes/scene.h"
 
 namespace il::apps {
 namespace {
@@ -25,23 +25,23 @@ struct SaliencyArgs {
   double saturate = 0.0;
   std::string weights;
   bool no_visuals = false;
-  landscape::CorrespondenceSettings correspondence;
+  analysis::CorrespondenceSettings correspondence;
 };
 
-landscape::SaliencySettings saliencySettings(const SaliencyArgs& args) {
-  landscape::SaliencySettings s;
+analysis::SaliencySettings saliencySettings(const SaliencyArgs& args) {
+  analysis::SaliencySettings s;
   s.radius = args.radius;
   s.target_edge = args.edge;
   s.saturate_fraction = args.saturate;
-  if (!args.weights.empty()) s.weights = landscape::parseWeightSpec(args.weights, "--weights");
+  if (!args.weights.empty()) s.weights = analysis::parseWeightSpec(args.weights, "--weights");
   s.validate();
   return s;
 }
 
 /// Runs a scene with its cell fields kept and maps them onto the object.
-landscape::SaliencyMap runSaliency(const scenes::Scene& scene, const std::filesystem::path& dir,
-                                   bool visuals, const landscape::SaliencySettings& settings,
-                                   const CommonOptions& common) {
+analysis::SaliencyMap runSaliency(const scenes::Scene& scene, const std::filesystem::path& dir,
+                                  bool visuals, const analysis::SaliencySettings& settings,
+                                  const CommonOptions& common) {
   scenes::RunOptions options;
   options.output_dir = dir;
   options.seed = common.seed;
@@ -49,8 +49,8 @@ landscape::SaliencyMap runSaliency(const scenes::Scene& scene, const std::filesy
   options.keep_fields = true;
   options.progress = makeProgressPrinter(common.quiet);
   const scenes::RunResult r = scenes::runScene(scene, options);
-  landscape::SaliencyMap map =
-      landscape::computeSaliency(r.object, *r.sensor_field, r.fields, scene.encoder, settings);
+  analysis::SaliencyMap map =
+      analysis::computeSaliency(r.object, *r.sensor_field, r.fields, scene.encoder, settings);
   std::cout << "scene " << scene.name << ": " << r.fields.size() << " active sensors, "
             << map.active_cells << " active cells; radius " << map.radius << ", "
             << map.mesh.vertexCount() << " vertices (" << r.object.vertexCount()
@@ -60,11 +60,11 @@ landscape::SaliencyMap runSaliency(const scenes::Scene& scene, const std::filesy
 
 void saliency(const SaliencyArgs& args, const CommonOptions& common) {
   const std::filesystem::path dir = args.output;
-  const landscape::SaliencyMap map =
-      runSaliency(scenes::loadScene(scenes::resolveScenePath(args.scene)), dir, !args.no_visuals,
-                  saliencySettings(args), common);
-  landscape::writeSaliencyPly(dir / "saliency.ply", map);
-  landscape::writeSaliencyVtk(dir / "saliency.vtk", map);
+  const analysis::SaliencyMap map =
+      runSaliency(scenes::loadScene(scenes::resolveScenePath(args.scene), common.drivers), dir,
+                  !args.no_visuals, saliencySettings(args), common);
+  analysis::writeSaliencyPly(dir / "saliency.ply", map);
+  analysis::writeSaliencyVtk(dir / "saliency.vtk", map);
   const auto salient =
       std::count_if(map.saliency.begin(), map.saliency.end(), [](float s) { return s > 0.f; });
   std::cout << salient << " of " << map.saliency.size() << " vertices salient (raw "
@@ -75,20 +75,22 @@ void saliency(const SaliencyArgs& args, const CommonOptions& common) {
 void correspondScenes(const SaliencyArgs& args, const CommonOptions& common) {
   args.correspondence.validate();
   const std::filesystem::path dir = args.output;
-  const landscape::SaliencySettings settings = saliencySettings(args);
+  const analysis::SaliencySettings settings = saliencySettings(args);
   // Both scenes load before either runs, so that a bad second file fails at once.
-  const scenes::Scene sceneA = scenes::loadScene(scenes::resolveScenePath(args.scene));
-  const scenes::Scene sceneB = scenes::loadScene(scenes::resolveScenePath(args.scene_b));
+  const scenes::Scene sceneA =
+      scenes::loadScene(scenes::resolveScenePath(args.scene), common.drivers);
+  const scenes::Scene sceneB =
+      scenes::loadScene(scenes::resolveScenePath(args.scene_b), common.drivers);
   const auto a = runSaliency(sceneA, dir / "a", false, settings, common);
   const auto b = runSaliency(sceneB, dir / "b", false, settings, common);
-  landscape::CorrespondenceSettings cs = args.correspondence;
+  analysis::CorrespondenceSettings cs = args.correspondence;
   cs.weights = settings.weights;
-  const landscape::Correspondence c = landscape::correspond(a, b, cs);
-  landscape::writeSaliencyPly(dir / "a_saliency.ply", a);
-  landscape::writeSaliencyPly(dir / "b_saliency.ply", b);
-  landscape::writeRegionPly(dir / "a_regions.ply", a.mesh, c.region_a);
-  landscape::writeRegionPly(dir / "b_regions.ply", b.mesh, c.region_b);
-  landscape::writeRegionCsv(dir / "regions.csv", c);
+  const analysis::Correspondence c = analysis::correspond(a, b, cs);
+  analysis::writeSaliencyPly(dir / "a_saliency.ply", a);
+  analysis::writeSaliencyPly(dir / "b_saliency.ply", b);
+  analysis::writeRegionPly(dir / "a_regions.ply", a.mesh, c.region_a);
+  analysis::writeRegionPly(dir / "b_regions.ply", b.mesh, c.region_b);
+  analysis::writeRegionCsv(dir / "regions.csv", c);
   std::cout << "region  score  consistency  a_saliency  b_saliency\n";
   for (const auto& p : c.regions) {
     std::printf("%6d  %5.3f  %11.3f  %10.3f  %10.3f\n", p.region, p.score, p.consistency,

@@ -1,4 +1,4 @@
-#include "apps/command.h"
+#include "il/apps/command.h"
 
 #include <unistd.h>
 

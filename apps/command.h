@@ -12,12 +12,15 @@
 
 #include <CLI/CLI.hpp>
 
-#include "core/progress.h"
+#include "il/core/progress.h"
+#include "il/scenes/driver_registry.h"
 
 namespace il::apps {
 
 /// Options every subcommand accepts.
 struct CommonOptions {
+  /// Driver types scene files may name: the built-in ones and those runCli was given.
+  scenes::DriverRegistry drivers;
   std::optional<std::size_t> threads;
   std::optional<std::uint64_t> seed;
   bool quiet = false;

@@ -1,4 +1,4 @@
-#include "core/atomic_file.h"
+#include "il/core/atomic_file.h"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -10,7 +10,7 @@
 #include <string>
 #include <system_error>
 
-#include "core/error.h"
+#include "il/core/error.h"
 
 namespace il {
 

@@ -1,4 +1,4 @@
-#include "core/closest_point.h"
+#include "il/core/closest_point.h"
 
 #include <algorithm>
 #include <array>
@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "core/error.h"
+#include "il/core/error.h"
 
 // Why not Eigen's unsupported KdBVH + BVMinimize: it is a binary tree of per-triangle
 // boxes whose frontier lives in a std::priority_queue (allocated per query) and it tests

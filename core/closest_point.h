@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <memory>
 
-#include "core/mesh.h"
+#include "il/core/mesh.h"
 
 namespace il {
 

@@ -1,9 +1,9 @@
-#include "core/hash.h"
+#include "il/core/hash.h"
 
 #include <array>
 #include <fstream>
 
-#include "core/error.h"
+#include "il/core/error.h"
 
 namespace il {
 

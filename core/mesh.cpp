@@ -1,9 +1,9 @@
-#include "core/mesh.h"
+#include "il/core/mesh.h"
 
 #include <cmath>
 #include <string>
 
-#include "core/error.h"
+#include "il/core/error.h"
 
 namespace il {
 

@@ -1,4 +1,4 @@
-#include "core/mesh_formats.h"
+#include "il/core/mesh_formats.h"
 
 #include <array>
 #include <bit>
@@ -7,8 +7,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
+#include "il/core/atomic_file.h"
+#include "il/core/error.h"
 
 namespace il::detail {
 

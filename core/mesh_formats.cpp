@@ -1,4 +1,4 @@
-#include "core/mesh_formats.h"
+#include "il/core/mesh_formats.h"
 
 #include <tiny_obj_loader.h>
 
@@ -16,8 +16,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
+#include "il/core/atomic_file.h"
+#include "il/core/error.h"
 
 // Why PLY, OFF and STL are read here and not by OpenMesh 9 (checked on the installed 9.0):
 //  - Its ImporterT rebuilds half-edge connectivity. A face on a "complex edge" (three

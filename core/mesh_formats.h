@@ -14,8 +14,8 @@
 #include <string_view>
 #include <vector>
 
-#include "core/error.h"
-#include "core/mesh.h"
+#include "il/core/error.h"
+#include "il/core/mesh.h"
 
 namespace il::detail {
 

@@ -1,4 +1,4 @@
-#include "core/mesh_io.h"
+#include "il/core/mesh_io.h"
 
 #include <algorithm>
 #include <array>
@@ -8,9 +8,9 @@
 #include <limits>
 #include <string>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/mesh_formats.h"
+#include "il/core/atomic_file.h"
+#include "il/core/error.h"
+#include "il/core/mesh_formats.h"
 
 namespace il {
 namespace {

@@ -6,7 +6,7 @@
 #include <span>
 #include <string_view>
 
-#include "core/mesh.h"
+#include "il/core/mesh.h"
 
 namespace il {
 

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <span>
 
-#include "core/types.h"
+#include "il/core/types.h"
 
 namespace il {
 

@@ -1,9 +1,9 @@
-#include "core/surface_sampling.h"
+#include "il/core/surface_sampling.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "core/error.h"
+#include "il/core/error.h"
 
 namespace il {
 

@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/mesh.h"
-#include "core/random.h"
+#include "il/core/mesh.h"
+#include "il/core/random.h"
 
 namespace il {
 

@@ -1,4 +1,4 @@
-#include "core/vtk.h"
+#include "il/core/vtk.h"
 
 #include <algorithm>
 #include <array>
@@ -8,8 +8,8 @@
 #include <ostream>
 #include <string>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
+#include "il/core/atomic_file.h"
+#include "il/core/error.h"
 
 namespace il::vtk {
 

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "core/mesh.h"
+#include "il/core/mesh.h"
 
 namespace il::vtk {
 

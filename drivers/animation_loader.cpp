@@ -1,7 +1,7 @@
 // Assimp scene -> SkinnedModel. Assimp stays in this file (CONVENTIONS: heavy headers only in
 // .cpp files); the rules are documented in animation_loader.h and docs/animation.md.
 
-#include "drivers/animation_loader.h"
+#include "il/drivers/animation_loader.h"
 
 #include <assimp/material.h>
 #include <assimp/postprocess.h>
@@ -14,7 +14,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "core/error.h"
+#include "il/core/error.h"
 
 namespace il::drivers {
 

@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include "drivers/skinned_mesh.h"
+#include "il/drivers/skinned_mesh.h"
 
 namespace il::drivers {
 

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "core/error.h"
-#include "drivers/animation_loader.h"
+#include "il/core/error.h"
+#include "il/drivers/animation_loader.h"
 
 namespace il::drivers {
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "drivers/motion_driver.h"
+#include "il/drivers/motion_driver.h"
 
 namespace il::drivers {
 

@@ -1,4 +1,4 @@
-#include "drivers/local_feature_size.h"
+#include "il/drivers/local_feature_size.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -9,8 +9,8 @@
 #include <numbers>
 #include <numeric>
 
-#include "core/error.h"
-#include "core/random.h"
+#include "il/core/error.h"
+#include "il/core/random.h"
 
 namespace il::drivers {
 

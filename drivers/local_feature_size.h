@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "core/types.h"
+#include "il/core/types.h"
 
 namespace il::drivers {
 

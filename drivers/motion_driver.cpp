@@ -1,9 +1,9 @@
-#include "drivers/motion_driver.h"
+#include "il/drivers/motion_driver.h"
 
 #include <cmath>
 #include <string>
 
-#include "core/error.h"
+#include "il/core/error.h"
 
 namespace il::drivers {
 

@@ -23,7 +23,7 @@
 
 #include <string>
 
-#include "core/particle_view.h"
+#include "il/core/particle_view.h"
 
 namespace il::drivers {
 

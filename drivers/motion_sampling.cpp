@@ -1,4 +1,4 @@
-#include "drivers/motion_sampling.h"
+#include "il/drivers/motion_sampling.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -11,9 +11,9 @@
 #include <numbers>
 #include <numeric>
 
-#include "core/error.h"
-#include "core/random.h"
-#include "drivers/local_feature_size.h"
+#include "il/core/error.h"
+#include "il/core/random.h"
+#include "il/drivers/local_feature_size.h"
 
 namespace il::drivers {
 

@@ -18,8 +18,8 @@
 #include <string>
 #include <vector>
 
-#include "core/mesh.h"
-#include "core/surface_sampling.h"
+#include "il/core/mesh.h"
+#include "il/core/surface_sampling.h"
 
 namespace il::drivers {
 

@@ -30,8 +30,8 @@
 #include <string>
 #include <vector>
 
-#include "core/mesh.h"
-#include "drivers/skinned_mesh.h"
+#include "il/core/mesh.h"
+#include "il/drivers/skinned_mesh.h"
 
 namespace il::drivers {
 

@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "core/error.h"
-#include "drivers/skinned_mesh.h"
+#include "il/core/error.h"
+#include "il/drivers/skinned_mesh.h"
 
 namespace il::drivers::detail {
 

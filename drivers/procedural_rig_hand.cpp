@@ -7,10 +7,10 @@
 #include <memory>
 #include <numbers>
 
-#include "core/closest_point.h"
-#include "core/error.h"
-#include "drivers/procedural_rig.h"
-#include "drivers/procedural_rig_detail.h"
+#include "il/core/closest_point.h"
+#include "il/core/error.h"
+#include "il/drivers/procedural_rig.h"
+#include "il/drivers/procedural_rig_detail.h"
 
 namespace il::drivers {
 namespace {

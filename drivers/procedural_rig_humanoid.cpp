@@ -4,9 +4,9 @@
 #include <limits>
 #include <numbers>
 
-#include "core/error.h"
-#include "drivers/procedural_rig.h"
-#include "drivers/procedural_rig_detail.h"
+#include "il/core/error.h"
+#include "il/drivers/procedural_rig.h"
+#include "il/drivers/procedural_rig_detail.h"
 
 namespace il::drivers {
 namespace {

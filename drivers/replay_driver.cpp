@@ -1,4 +1,4 @@
-#include "drivers/replay_driver.h"
+#include "il/drivers/replay_driver.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -9,7 +9,7 @@
 #include <string>
 #include <utility>
 
-#include "core/error.h"
+#include "il/core/error.h"
 
 namespace il::drivers {
 

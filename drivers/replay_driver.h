@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "drivers/motion_driver.h"
-#include "drivers/trajectory_file.h"
+#include "il/drivers/motion_driver.h"
+#include "il/drivers/trajectory_file.h"
 
 namespace il::drivers {
 

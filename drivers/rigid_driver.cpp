@@ -1,4 +1,4 @@
-#include "drivers/rigid_driver.h"
+#include "il/drivers/rigid_driver.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -8,9 +8,9 @@
 #include <string>
 #include <utility>
 
-#include "core/error.h"
-#include "core/surface_sampling.h"
-#include "drivers/motion_sampling.h"
+#include "il/core/error.h"
+#include "il/core/surface_sampling.h"
+#include "il/drivers/motion_sampling.h"
 
 namespace il::drivers {
 

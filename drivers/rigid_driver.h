@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "core/mesh.h"
-#include "core/types.h"
-#include "drivers/motion_driver.h"
+#include "il/core/mesh.h"
+#include "il/core/types.h"
+#include "il/drivers/motion_driver.h"
 
 namespace il::drivers {
 

@@ -1,11 +1,11 @@
-#include "drivers/skeleton.h"
+#include "il/drivers/skeleton.h"
 
 #include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
 
-#include "core/error.h"
+#include "il/core/error.h"
 
 namespace il::drivers {
 

@@ -1,4 +1,4 @@
-#include "drivers/skinned_driver.h"
+#include "il/drivers/skinned_driver.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -9,8 +9,8 @@
 #include <unordered_map>
 #include <utility>
 
-#include "core/error.h"
-#include "drivers/motion_sampling.h"
+#include "il/core/error.h"
+#include "il/drivers/motion_sampling.h"
 
 namespace il::drivers {
 

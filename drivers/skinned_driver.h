@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "core/mesh.h"
-#include "core/surface_sampling.h"
-#include "core/types.h"
-#include "drivers/motion_driver.h"
-#include "drivers/skinned_mesh.h"
+#include "il/core/mesh.h"
+#include "il/core/surface_sampling.h"
+#include "il/core/types.h"
+#include "il/drivers/motion_driver.h"
+#include "il/drivers/skinned_mesh.h"
 
 namespace il::drivers {
 

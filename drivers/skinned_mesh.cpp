@@ -1,4 +1,4 @@
-#include "drivers/skinned_mesh.h"
+#include "il/drivers/skinned_mesh.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "core/error.h"
+#include "il/core/error.h"
 
 namespace il::drivers {
 

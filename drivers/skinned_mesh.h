@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "core/mesh.h"
-#include "core/types.h"
-#include "drivers/skeleton.h"
+#include "il/core/mesh.h"
+#include "il/core/types.h"
+#include "il/drivers/skeleton.h"
 
 namespace il::drivers {
 

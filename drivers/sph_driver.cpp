@@ -1,13 +1,13 @@
-#include "drivers/sph_driver.h"
+#include "il/drivers/sph_driver.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 
-#include "core/error.h"
-#include "sph/fluid_fill.h"
-#include "sph/particle_vtk.h"
+#include "il/core/error.h"
+#include "il/sph/fluid_fill.h"
+#include "il/sph/particle_vtk.h"
 
 namespace il::drivers {
 namespace {

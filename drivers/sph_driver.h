@@ -11,15 +11,15 @@
 #include <variant>
 #include <vector>
 
-#include "core/mesh.h"
-#include "core/random.h"
-#include "drivers/motion_driver.h"
-#include "drivers/rigid_driver.h"
-#include "sph/emitter.h"
-#include "sph/flow_control.h"
-#include "sph/sink.h"
-#include "sph/solver.h"
-#include "sph/wind_tunnel.h"
+#include "il/core/mesh.h"
+#include "il/core/random.h"
+#include "il/drivers/motion_driver.h"
+#include "il/drivers/rigid_driver.h"
+#include "il/sph/emitter.h"
+#include "il/sph/flow_control.h"
+#include "il/sph/sink.h"
+#include "il/sph/solver.h"
+#include "il/sph/wind_tunnel.h"
 
 namespace il::drivers {
 

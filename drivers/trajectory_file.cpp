@@ -1,4 +1,4 @@
-#include "drivers/trajectory_file.h"
+#include "il/drivers/trajectory_file.h"
 
 #include <zlib.h>
 
@@ -13,7 +13,7 @@
 #include <string>
 #include <system_error>
 
-#include "core/error.h"
+#include "il/core/error.h"
 
 namespace il::drivers {
 

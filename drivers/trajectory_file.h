@@ -44,8 +44,8 @@
 #include <fstream>
 #include <vector>
 
-#include "core/particle_view.h"
-#include "core/types.h"
+#include "il/core/particle_view.h"
+#include "il/core/types.h"
 
 namespace il::drivers {
 

@@ -23,10 +23,10 @@
 #include <string>
 #include <vector>
 
-#include "core/random.h"
-#include "drivers/motion_driver.h"
-#include "drivers/replay_driver.h"
-#include "drivers/trajectory_file.h"
+#include "il/core/random.h"
+#include "il/drivers/motion_driver.h"
+#include "il/drivers/replay_driver.h"
+#include "il/drivers/trajectory_file.h"
 
 namespace {
 

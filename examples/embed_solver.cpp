@@ -20,10 +20,10 @@
 #include <memory>
 #include <span>
 
-#include "sph/boundary.h"
-#include "sph/emitter.h"
-#include "sph/flow_control.h"
-#include "sph/solver.h"
+#include "il/sph/boundary.h"
+#include "il/sph/emitter.h"
+#include "il/sph/flow_control.h"
+#include "il/sph/solver.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-#include "landscape/encoder.h"
+#include "il/landscape/encoder.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,8 +9,8 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
-#include "core/error.h"
-#include "landscape/vector_field.h"
+#include "il/core/error.h"
+#include "il/landscape/vector_field.h"
 
 namespace il::landscape {
 namespace {
@@ -91,9 +91,25 @@ float mapAttribute(Attribute a, float value, const EncoderSettings& settings) {
   return std::clamp(m, 0.f, 1.f);
 }
 
+SignatureSettings signatureSettings(const SensorSettings& sensors, const CaptureSettings& capture,
+                                    const EncoderSettings& encoder) {
+  SignatureSettings s;
+  s.field_resolution = encoder.field_resolution;
+  s.field_mode = encoder.field_mode;
+  s.bins = encoder.bins;
+  s.time_spans = encoder.time_spans;
+  s.scales = encoder.scales;
+  s.sample_distance = sensors.sample_distance;
+  s.max_depth = sensors.max_depth;
+  s.capture_dt_seconds = capture.dt_seconds;
+  return s;
+}
+
 EncodeResult encode(const Recorder& recorder, const SurfaceQuery& surface,
-                    const EncoderSettings& settings, bool keepFields, const ProgressFn& progress) {
+                    const EncoderSettings& settings, const SignatureIdentity& identity,
+                    bool keepFields, const ProgressFn& progress) {
   settings.validate();
+  identity.validate();
   const SensorField& field = recorder.field();
   const std::vector<Sensor>& sensors = field.sensors();
   const std::vector<TrajectorySample>& samples = recorder.samples();
@@ -104,12 +120,14 @@ EncodeResult encode(const Recorder& recorder, const SurfaceQuery& surface,
 
   EncodeResult result;
   Signature& sig = result.signature;
-  sig.settings.field_resolution = res;
-  sig.settings.field_mode = settings.field_mode;
-  sig.settings.bins = bins;
-  sig.settings.time_spans = spans;
-  sig.settings.scales = settings.scales;
-  sig.settings.max_depth = field.maxDepth();
+  SensorSettings sensorSettings;
+  sensorSettings.sample_distance = field.sampleDistance();
+  sensorSettings.max_depth = field.maxDepth();
+  sig.settings = signatureSettings(sensorSettings, recorder.capture(), settings);
+  sig.scene_name = identity.scene_name;
+  sig.scene_hash = identity.scene_hash;
+  sig.seed = identity.seed;
+  sig.stats.particles = recorder.distinctParticles();
   sig.stats.sensors = sensors.size();
   sig.stats.surface_samples = field.surfaceSamples().size();
   sig.stats.frames = times.size();

@@ -25,10 +25,10 @@
 #include <string>
 #include <vector>
 
-#include "core/closest_point.h"
-#include "core/progress.h"
-#include "landscape/recorder.h"
-#include "landscape/signature.h"
+#include "il/core/closest_point.h"
+#include "il/core/progress.h"
+#include "il/landscape/recorder.h"
+#include "il/landscape/signature.h"
 
 namespace il::landscape {
 
@@ -58,19 +58,27 @@ struct SensorCellData {
 };
 
 struct EncodeResult {
-  Signature signature;                 ///< settings and spans filled; scene fields left empty
+  Signature signature;                 ///< complete: settings, identity, counts, spans
   std::vector<SensorCellData> fields;  ///< filled when asked for, in sensor order
 };
 
-/// @brief Encodes a recorder's samples.
+/// @brief The comparability settings of signatures made with these sensor, capture and
+/// encoder settings (what encode() records).
+SignatureSettings signatureSettings(const SensorSettings& sensors, const CaptureSettings& capture,
+                                    const EncoderSettings& encoder);
+
+/// @brief Encodes a recorder's samples into a signature whose provenance is complete by
+/// construction: the comparability settings come from the recorder's sensor field and
+/// capture settings and from `settings`, the counts from the recorder, the identity from
+/// the caller.
 ///
 /// TBB-parallel over active sensors; the reduction is deterministic, so the signature's
 /// bits do not depend on the thread count.
 /// @param keepFields also return the per-sensor fields of the full capture.
-/// @throw ConfigError on invalid settings.
+/// @throw ConfigError on invalid settings or an identity without a name.
 EncodeResult encode(const Recorder& recorder, const SurfaceQuery& surface,
-                    const EncoderSettings& settings, bool keepFields = false,
-                    const ProgressFn& progress = {});
+                    const EncoderSettings& settings, const SignatureIdentity& identity,
+                    bool keepFields = false, const ProgressFn& progress = {});
 
 /// Maps a raw attribute value into [0, 1] as the file comment says.
 float mapAttribute(Attribute a, float value, const EncoderSettings& settings);

@@ -1,4 +1,4 @@
-#include "landscape/field_export.h"
+#include "il/landscape/field_export.h"
 
 #include <map>
 #include <string>
@@ -6,7 +6,7 @@
 #include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
 
-#include "core/atomic_file.h"
+#include "il/core/atomic_file.h"
 
 namespace il::landscape {
 

@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <vector>
 
-#include "landscape/encoder.h"
-#include "landscape/sensor_field.h"
+#include "il/landscape/encoder.h"
+#include "il/landscape/sensor_field.h"
 
 namespace il::landscape {
 

@@ -1,6 +1,6 @@
-#include "landscape/interaction_space.h"
+#include "il/landscape/interaction_space.h"
 
-#include "core/error.h"
+#include "il/core/error.h"
 
 namespace il::landscape {
 

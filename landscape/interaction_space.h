@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "core/types.h"
+#include "il/core/types.h"
 
 namespace il::landscape {
 

@@ -1,4 +1,4 @@
-#include "landscape/poisson_disk.h"
+#include "il/landscape/poisson_disk.h"
 
 #include <algorithm>
 #include <array>
@@ -8,9 +8,9 @@
 #include <sstream>
 #include <string>
 
-#include "core/error.h"
-#include "core/random.h"
-#include "core/surface_sampling.h"
+#include "il/core/error.h"
+#include "il/core/random.h"
+#include "il/core/surface_sampling.h"
 
 namespace il::landscape {
 

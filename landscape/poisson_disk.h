@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/mesh.h"
+#include "il/core/mesh.h"
 
 namespace il::landscape {
 

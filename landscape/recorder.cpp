@@ -1,4 +1,4 @@
-#include "landscape/recorder.h"
+#include "il/landscape/recorder.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include "core/error.h"
+#include "il/core/error.h"
 
 namespace il::landscape {
 
@@ -23,8 +23,10 @@ void CaptureSettings::validate(const std::string& path) const {
   if (max_samples == 0) throw ConfigError(path + "/max_samples must be > 0");
 }
 
-Recorder::Recorder(const SensorField& field, std::size_t maxSamples)
-    : field_(&field), maxSamples_(maxSamples) {}
+Recorder::Recorder(const SensorField& field, const CaptureSettings& capture)
+    : field_(&field), capture_(capture) {
+  capture_.validate();
+}
 
 void Recorder::record(double timeSeconds, const ParticleView& particles) {
   if (!particles.consistent()) {
@@ -71,9 +73,9 @@ void Recorder::record(double timeSeconds, const ParticleView& particles) {
     offset[c + 1] += offset[c];
   }
   const std::size_t inside = offset[chunks];
-  if (samples_.size() + inside > maxSamples_) {
+  if (samples_.size() + inside > capture_.max_samples) {
     std::ostringstream msg;
-    msg << "recorder: capture would exceed capture.max_samples = " << maxSamples_
+    msg << "recorder: capture would exceed capture.max_samples = " << capture_.max_samples
         << " at t = " << timeSeconds << " s; raise it or shorten the capture";
     throw RuntimeFailure(msg.str());
   }

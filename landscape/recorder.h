@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "core/particle_view.h"
-#include "landscape/sensor_field.h"
+#include "il/core/particle_view.h"
+#include "il/landscape/sensor_field.h"
 
 namespace il::landscape {
 
@@ -41,8 +41,10 @@ struct CaptureSettings {
 /// time order, which the encoder uses to cut time-span prefixes.
 class Recorder {
  public:
-  /// The field must outlive the recorder.
-  Recorder(const SensorField& field, std::size_t maxSamples);
+  /// @brief A recorder for frames captured every `capture.dt_seconds`, holding at most
+  /// `capture.max_samples` samples. The field must outlive the recorder.
+  /// @throw ConfigError when the capture settings are invalid.
+  Recorder(const SensorField& field, const CaptureSettings& capture);
 
   /// @brief Records one capture frame at `timeSeconds` (strictly after the previous one).
   ///
@@ -55,6 +57,8 @@ class Recorder {
   const std::vector<TrajectorySample>& samples() const { return samples_; }
   const std::vector<double>& frameTimes() const { return frameTimes_; }
   const SensorField& field() const { return *field_; }
+  /// The capture settings given at construction (their dt is recorded in signatures).
+  const CaptureSettings& capture() const { return capture_; }
   /// Bytes held by the sample store (capacity, not size).
   std::size_t memoryBytes() const;
   /// Number of distinct particle ids seen inside the space so far.
@@ -62,7 +66,7 @@ class Recorder {
 
  private:
   const SensorField* field_;
-  std::size_t maxSamples_;
+  CaptureSettings capture_;
   std::vector<TrajectorySample> samples_;
   std::vector<double> frameTimes_;
   std::vector<std::int32_t> scratchSensor_;  // reused per frame

@@ -1,4 +1,4 @@
-#include "landscape/sensor_field.h"
+#include "il/landscape/sensor_field.h"
 
 #include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
@@ -12,9 +12,9 @@
 #include <cmath>
 #include <sstream>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "landscape/poisson_disk.h"
+#include "il/core/atomic_file.h"
+#include "il/core/error.h"
+#include "il/landscape/poisson_disk.h"
 
 namespace il::landscape {
 
@@ -239,6 +239,7 @@ float Sensor::size() const {
 struct SensorField::Impl {
   InteractionSpace space;
   int maxDepth = 1;
+  double sampleDistance = 0.0;
   std::vector<Sensor> sensors;
   std::vector<Vec3f> samples;
   std::size_t droppedSamples = 0;
@@ -255,9 +256,11 @@ SensorField SensorField::build(const TriangleMesh& object, const InteractionSpac
                                const SensorSettings& settings, std::uint64_t seed) {
   settings.validate();
   space.validate();
-  return fromSamples(
+  SensorField field = fromSamples(
       poissonDiskSamples(object, settings.sample_distance, settings.darts_per_sample, seed), space,
       settings.max_depth);
+  field.impl_->sampleDistance = settings.sample_distance;
+  return field;
 }
 
 SensorField SensorField::fromSamples(std::vector<Vec3f> samples, const InteractionSpace& space,
@@ -329,6 +332,9 @@ const InteractionSpace& SensorField::space() const {
 }
 int SensorField::maxDepth() const {
   return impl_->maxDepth;
+}
+double SensorField::sampleDistance() const {
+  return impl_->sampleDistance;
 }
 std::size_t SensorField::droppedSamples() const {
   return impl_->droppedSamples;

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "core/mesh.h"
-#include "landscape/interaction_space.h"
+#include "il/core/mesh.h"
+#include "il/landscape/interaction_space.h"
 
 namespace il::landscape {
 
@@ -77,6 +77,9 @@ class SensorField {
   std::size_t droppedSamples() const;
   const InteractionSpace& space() const;
   int maxDepth() const;
+  /// Poisson-disk distance c the surface samples were drawn with (build), or 0 when the
+  /// caller gave the samples (fromSamples). Recorded in every signature made from the field.
+  double sampleDistance() const;
   /// World size of one finest-level index cell, per axis.
   Vec3f finestCellSize() const;
 

@@ -1,9 +1,9 @@
-#include "landscape/signature.h"
+#include "il/landscape/signature.h"
 
 #include <cmath>
 #include <sstream>
 
-#include "core/error.h"
+#include "il/core/error.h"
 
 namespace il::landscape {
 namespace {
@@ -45,6 +45,12 @@ FieldMode fieldModeFromName(std::string_view name) {
   if (name == "normalized") return FieldMode::Normalized;
   throw ConfigError("unknown field mode '" + std::string(name) +
                     "' (valid: time_variant, normalized)");
+}
+
+void SignatureIdentity::validate() const {
+  if (scene_name.empty()) {
+    throw ConfigError("signature identity: scene_name must not be empty (name the scene or run)");
+  }
 }
 
 void AttributeWeights::validate(const std::string& path) const {

@@ -62,11 +62,24 @@ struct SpanHistograms {
   bool empty() const { return active_sensors == 0; }
 };
 
+/// @brief Who made a signature: the scene (or the caller's name for a run assembled in
+/// code), a content hash of its inputs and the run's seed. Recorded, never compared.
+struct SignatureIdentity {
+  std::string scene_name;  ///< must not be empty
+  /// Hex hash of the inputs (scene JSON and files); scenes::runPipeline computes one from
+  /// the object and the settings when a caller leaves it empty.
+  std::string scene_hash;
+  std::uint64_t seed = 0;
+
+  /// @throw ConfigError when scene_name is empty.
+  void validate() const;
+};
+
 /// Statistics of the run that made the signature (informative; never compared).
 struct SignatureStats {
   std::uint64_t sensors = 0;
   std::uint64_t surface_samples = 0;
-  std::uint64_t particles = 0;  ///< distinct motion particles seen in the space (set by the runner)
+  std::uint64_t particles = 0;  ///< distinct motion particles seen in the space
   std::uint64_t frames = 0;
   double begin_time_seconds = 0.0;
 };

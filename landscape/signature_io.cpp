@@ -1,4 +1,4 @@
-#include "landscape/signature_io.h"
+#include "il/landscape/signature_io.h"
 
 #include <bit>
 #include <cstring>
@@ -6,8 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
+#include "il/core/atomic_file.h"
+#include "il/core/error.h"
 
 namespace il::landscape {
 namespace {

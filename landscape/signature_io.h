@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <string>
 
-#include "landscape/signature.h"
+#include "il/landscape/signature.h"
 
 namespace il::landscape {
 

@@ -1,4 +1,4 @@
-#include "landscape/vector_field.h"
+#include "il/landscape/vector_field.h"
 
 #include <cmath>
 

@@ -21,8 +21,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/types.h"
-#include "landscape/signature.h"
+#include "il/core/types.h"
+#include "il/landscape/signature.h"
 
 namespace il::landscape {
 

@@ -1,6 +1,6 @@
 // Dataset inputs: spec files, object globs, labels CSV, the item order and each item's scene.
 // Running, resuming and merging are in dataset_items.cpp.
-#include "scenes/dataset.h"
+#include "il/scenes/dataset.h"
 
 #include <fnmatch.h>
 
@@ -13,17 +13,16 @@
 #include <sstream>
 #include <tuple>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/hash.h"
-#include "core/random.h"
-#include "scenes/json_reader.h"
+#include "il/core/atomic_file.h"
+#include "il/core/error.h"
+#include "il/core/hash.h"
+#include "il/core/random.h"
+#include "il/scenes/json_reader.h"
 
 namespace il::scenes {
 namespace {
 
 namespace fs = std::filesystem;
-using detail::ObjectReader;
 
 constexpr std::string_view kBuiltinPrefix = "builtin:";
 
@@ -213,16 +212,9 @@ std::vector<fs::path> DatasetSpec::templates() const {
 
 landscape::SignatureSettings signatureSettings(const Scene& scene,
                                                const std::optional<landscape::FieldMode>& mode) {
-  // Mirrors what runScene and landscape::encode write into Signature::settings.
-  landscape::SignatureSettings s;
-  s.field_resolution = scene.encoder.field_resolution;
-  s.field_mode = mode.value_or(scene.encoder.field_mode);
-  s.bins = scene.encoder.bins;
-  s.time_spans = scene.encoder.time_spans;
-  s.scales = scene.encoder.scales;
-  s.sample_distance = scene.sensors.sample_distance;
-  s.max_depth = scene.sensors.max_depth;
-  s.capture_dt_seconds = scene.capture.dt_seconds;
+  landscape::SignatureSettings s =
+      landscape::signatureSettings(scene.sensors, scene.capture, scene.encoder);
+  if (mode) s.field_mode = *mode;
   return s;
 }
 

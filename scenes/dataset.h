@@ -19,9 +19,9 @@
 #include <string>
 #include <vector>
 
-#include "landscape/signature.h"
-#include "scenes/object_placement.h"
-#include "scenes/runner.h"
+#include "il/landscape/signature.h"
+#include "il/scenes/object_placement.h"
+#include "il/scenes/runner.h"
 
 namespace il::scenes {
 
@@ -158,6 +158,7 @@ struct ItemRecord {
 struct DatasetRunOptions {
   std::filesystem::path output_dir;
   ShardSpec shard;
+  DriverRegistry drivers;  ///< driver types the templates may name (built-in ones by default)
   /// Called after each item of the shard is recorded (done, failed or skipped), with the
   /// count finished so far and the shard's item count. An exception thrown here stops the
   /// run as a crash would (tests use it to simulate kill -9 after item k).

@@ -7,10 +7,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/mesh_io.h"
-#include "scenes/dataset.h"
+#include "il/core/atomic_file.h"
+#include "il/core/error.h"
+#include "il/core/mesh_io.h"
+#include "il/scenes/dataset.h"
 
 namespace il::scenes {
 namespace {
@@ -234,7 +234,7 @@ DatasetSummary runDataset(const DatasetSpec& spec, const DatasetRunOptions& opti
   // template would otherwise surface as a dataset the analysis refuses, or as failed items.
   std::vector<Scene> templates;
   for (const fs::path& t : spec.templates()) {
-    templates.push_back(loadScene(t));
+    templates.push_back(loadScene(t, options.drivers));
     templates.back().source = t;  // as templateFor looks it up
   }
   checkTemplatesComparable(spec, templates);

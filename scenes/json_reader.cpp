@@ -1,6 +1,6 @@
-#include "scenes/json_reader.h"
+#include "il/scenes/json_reader.h"
 
-namespace il::scenes::detail {
+namespace il::scenes {
 
 ObjectReader::ObjectReader(const nlohmann::json& j, std::string path, const std::string& file)
     : j_(j), path_(std::move(path)), file_(file) {
@@ -45,4 +45,4 @@ void ObjectReader::fail(const std::string& key, const std::string& what) const {
   throw ConfigError(file_ + ": " + childPath(key) + " " + what);
 }
 
-}  // namespace il::scenes::detail
+}  // namespace il::scenes

@@ -1,6 +1,7 @@
 #pragma once
 /// @file
-/// @brief Strict JSON access for scene files: every error names the file and JSON path,
+/// @brief Strict JSON access for scene files (and custom driver types, see
+/// driver_registry.h): every error names the file and JSON path,
 /// and keys a reader does not consume are reported as unknown.
 
 #include <array>
@@ -10,9 +11,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/error.h"
+#include "il/core/error.h"
 
-namespace il::scenes::detail {
+namespace il::scenes {
 
 /// A view of one JSON object at a path; call `finish()` after reading to reject unknown keys.
 class ObjectReader {
@@ -87,4 +88,4 @@ T ObjectReader::required(const std::string& key) {
   return convert<T>(key, j_.at(key));
 }
 
-}  // namespace il::scenes::detail
+}  // namespace il::scenes

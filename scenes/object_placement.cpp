@@ -1,4 +1,4 @@
-#include "scenes/object_placement.h"
+#include "il/scenes/object_placement.h"
 
 #include <algorithm>
 #include <charconv>
@@ -6,7 +6,7 @@
 #include <limits>
 #include <numbers>
 
-#include "core/error.h"
+#include "il/core/error.h"
 
 namespace il::scenes {
 namespace {

@@ -15,8 +15,8 @@
 #include <string>
 #include <string_view>
 
-#include "core/mesh.h"
-#include "scenes/scene.h"
+#include "il/core/mesh.h"
+#include "il/scenes/scene.h"
 
 namespace il::scenes {
 

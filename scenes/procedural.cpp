@@ -1,4 +1,4 @@
-#include "scenes/procedural.h"
+#include "il/scenes/procedural.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -7,10 +7,10 @@
 #include <numbers>
 #include <sstream>
 
-#include "core/error.h"
-#include "core/hash.h"
-#include "core/random.h"
-#include "scenes/procedural_parts.h"
+#include "il/core/error.h"
+#include "il/core/hash.h"
+#include "il/core/random.h"
+#include "il/scenes/procedural_parts.h"
 
 namespace il::scenes {
 

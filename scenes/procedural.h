@@ -21,7 +21,7 @@
 #include <utility>
 #include <vector>
 
-#include "core/mesh.h"
+#include "il/core/mesh.h"
 
 namespace il::scenes {
 

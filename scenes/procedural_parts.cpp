@@ -1,4 +1,4 @@
-#include "scenes/procedural_parts.h"
+#include "il/scenes/procedural_parts.h"
 
 #include <cmath>
 #include <numbers>

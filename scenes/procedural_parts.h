@@ -16,8 +16,8 @@
 #include <string_view>
 #include <vector>
 
-#include "core/mesh.h"
-#include "scenes/procedural.h"
+#include "il/core/mesh.h"
+#include "il/scenes/procedural.h"
 
 namespace il::scenes::detail {
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "scenes/procedural_parts.h"
+#include "il/scenes/procedural_parts.h"
 
 namespace il::scenes::detail {
 namespace {

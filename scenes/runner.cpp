@@ -1,4 +1,4 @@
-#include "scenes/runner.h"
+#include "il/scenes/runner.h"
 
 #include <algorithm>
 #include <chrono>
@@ -7,18 +7,18 @@
 #include <tbb/global_control.h>
 #include <nlohmann/json.hpp>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/random.h"
-#include "core/vtk.h"
-#include "drivers/composite_driver.h"
-#include "drivers/replay_driver.h"
-#include "drivers/rigid_driver.h"
-#include "drivers/skinned_driver.h"
-#include "drivers/sph_driver.h"
-#include "landscape/field_export.h"
-#include "landscape/signature_io.h"
-#include "landscape/signature_plot.h"
+#include "il/analysis/signature_plot.h"
+#include "il/core/atomic_file.h"
+#include "il/core/error.h"
+#include "il/core/random.h"
+#include "il/core/vtk.h"
+#include "il/drivers/composite_driver.h"
+#include "il/drivers/replay_driver.h"
+#include "il/drivers/rigid_driver.h"
+#include "il/drivers/skinned_driver.h"
+#include "il/drivers/sph_driver.h"
+#include "il/landscape/field_export.h"
+#include "il/landscape/signature_io.h"
 
 namespace il::scenes {
 namespace {
@@ -32,12 +32,25 @@ double secondsSince(Clock::time_point start) {
 /// Where the runner keeps the fluid drivers it built, for run.json.
 using FluidDrivers = std::vector<const drivers::SphDriver*>;
 
-std::unique_ptr<drivers::MotionDriver> makeSphDriver(const Scene& scene, std::size_t index,
-                                                     std::uint64_t seed,
-                                                     const std::filesystem::path& framesDir) {
+/// What every driver of a run is built from.
+struct DriverInputs {
+  const Scene& scene;
+  const TriangleMesh& object;        ///< the placed scene object
+  std::uint64_t seed;                ///< the run seed
+  std::filesystem::path frames_dir;  ///< empty: no visual frames
+};
+
+/// The seed stream of driver `index` (the sensors use stream 1).
+std::uint64_t driverSeed(std::uint64_t seed, std::size_t index) {
+  return Rng::mix(seed, 100 + index);
+}
+
+std::unique_ptr<drivers::MotionDriver> makeSphDriver(const DriverInputs& in, std::size_t index) {
+  const Scene& scene = in.scene;
+  const std::filesystem::path& framesDir = in.frames_dir;
   const DriverSpec& spec = scene.drivers[index];
   drivers::SphDriverSettings settings = spec.sph;
-  settings.seed = Rng::mix(seed, 100 + index);
+  settings.seed = driverSeed(in.seed, index);
   for (std::size_t k = 0; k < settings.emitters.size(); ++k) {
     if (auto* box = std::get_if<sph::BoxEmitterSettings>(&settings.emitters[k])) {
       box->seed = Rng::mix(settings.seed, k);
@@ -48,7 +61,7 @@ std::unique_ptr<drivers::MotionDriver> makeSphDriver(const Scene& scene, std::si
     settings.frames_per_second = scene.output.particles_vtk_fps;
   }
   std::vector<drivers::SphBoundaryMesh> boundaries;
-  if (spec.object_is_boundary) boundaries.push_back({"object", scene.object.load(), false});
+  if (spec.object_is_boundary) boundaries.push_back({"object", in.object, false});
   for (std::size_t k = 0; k < spec.boundaries.size(); ++k) {
     const SphBoundarySpec& b = spec.boundaries[k];
     boundaries.push_back({"boundary_" + std::to_string(k),
@@ -65,24 +78,35 @@ std::unique_ptr<drivers::MotionDriver> makeSphDriver(const Scene& scene, std::si
   }
 }
 
-std::unique_ptr<drivers::MotionDriver> makeDriver(const Scene& scene, std::size_t index,
-                                                  std::uint64_t seed,
-                                                  const std::filesystem::path& framesDir,
+std::unique_ptr<drivers::MotionDriver> makeDriver(const DriverInputs& in, std::size_t index,
                                                   FluidDrivers* fluids) {
+  const Scene& scene = in.scene;
   const DriverSpec& spec = scene.drivers[index];
+  const std::string path = "/drivers/" + std::to_string(index);
+  if (spec.custom) {
+    DriverBuildContext context;
+    context.seed = driverSeed(in.seed, index);
+    context.object = &in.object;
+    if (!in.frames_dir.empty() && scene.output.particles_vtk_fps > 0) {
+      context.frames_dir = in.frames_dir / ("particles_" + std::to_string(index));
+      context.frames_per_second = scene.output.particles_vtk_fps;
+    }
+    context.where = scene.source.string() + ": " + path;
+    auto driver = spec.custom(context);
+    if (!driver)
+      throw ConfigError(context.where + ": driver type '" + spec.type + "' built no driver");
+    return driver;
+  }
   if (spec.type == "sph") {
-    auto driver = makeSphDriver(scene, index, seed, framesDir);
+    auto driver = makeSphDriver(in, index);
     if (fluids) fluids->push_back(static_cast<const drivers::SphDriver*>(driver.get()));
     return driver;
   }
   if (spec.type == "skinned") {
-    const std::string path = "/drivers/" + std::to_string(index);
     const std::string where = scene.source.string() + ": " + path;
     drivers::SkinnedDriverSettings settings = skinnedDriverSettings(spec);
-    settings.seed = Rng::mix(seed, 100 + index);
-    // Rigs are placed from the object; files need no object, so skip loading it for them.
-    const TriangleMesh object = spec.skinned.rig.empty() ? TriangleMesh{} : scene.object.load();
-    drivers::SkinnedModel model = skinnedModel(spec, object, where);
+    settings.seed = driverSeed(in.seed, index);
+    drivers::SkinnedModel model = skinnedModel(spec, in.object, where);
     try {
       return std::make_unique<drivers::SkinnedMeshDriver>(std::move(model), settings, path);
     } catch (const ConfigError& e) {
@@ -94,10 +118,10 @@ std::unique_ptr<drivers::MotionDriver> makeDriver(const Scene& scene, std::size_
   if (spec.type == "rigid") {
     drivers::RigidDriverSettings settings;
     settings.particle_count = spec.particle_count;
-    settings.seed = Rng::mix(seed, 100 + index);
+    settings.seed = driverSeed(in.seed, index);
     settings.keyframes = rigidKeyframes(spec.keyframes);
     try {
-      settings.validate("/drivers/" + std::to_string(index));
+      settings.validate(path);
     } catch (const ConfigError& e) {
       throw ConfigError(scene.source.string() + ": " + e.what());
     }
@@ -153,28 +177,11 @@ void writeSensors(const std::filesystem::path& path, const landscape::Recorder& 
   vtk::writeBoxes(path, boxes, {level, size, count});
 }
 
-landscape::InteractionSpace makeSpace(const Scene& scene, const TriangleMesh& object) {
-  landscape::InteractionSpace space;
-  if (scene.interaction_space.min) {
-    const auto& lo = *scene.interaction_space.min;
-    const auto& hi = *scene.interaction_space.max;
-    space.box =
-        Aabb(Vec3f(lo[0], lo[1], lo[2]).cast<float>(), Vec3f(hi[0], hi[1], hi[2]).cast<float>());
-  } else {
-    space = landscape::InteractionSpace::around(object.bounds(),
-                                                static_cast<float>(scene.interaction_space.margin));
-  }
-  space.validate(scene.source.string() + ": /interaction_space");
-  return space;
-}
-
-std::unique_ptr<drivers::MotionDriver> buildDrivers(const Scene& scene, std::uint64_t seed,
-                                                    const std::filesystem::path& framesDir,
-                                                    FluidDrivers* fluids) {
-  if (scene.drivers.size() == 1) return makeDriver(scene, 0, seed, framesDir, fluids);
+std::unique_ptr<drivers::MotionDriver> buildDrivers(const DriverInputs& in, FluidDrivers* fluids) {
+  if (in.scene.drivers.size() == 1) return makeDriver(in, 0, fluids);
   auto composite = std::make_unique<drivers::CompositeDriver>();
-  for (std::size_t i = 0; i < scene.drivers.size(); ++i) {
-    composite->add(makeDriver(scene, i, seed, framesDir, fluids));
+  for (std::size_t i = 0; i < in.scene.drivers.size(); ++i) {
+    composite->add(makeDriver(in, i, fluids));
   }
   return composite;
 }
@@ -197,108 +204,75 @@ nlohmann::json fluidReport(const FluidDrivers& fluids) {
 }  // namespace
 
 std::unique_ptr<drivers::MotionDriver> makeDrivers(const Scene& scene, std::uint64_t seed) {
-  return buildDrivers(scene, seed, {}, nullptr);
-}
-
-void capture(drivers::MotionDriver& driver, landscape::Recorder& recorder,
-             const landscape::CaptureSettings& settings, const ProgressFn& progress) {
-  // Frame k is at k * dt exactly (no accumulated rounding); the drivers advance by the
-  // difference, which is dt up to rounding.
-  const auto frames =
-      static_cast<std::size_t>(std::floor(settings.duration_seconds / settings.dt_seconds + 1e-9));
-  recorder.record(0.0, driver.particles());
-  for (std::size_t k = 1; k <= frames && !driver.finished(); ++k) {
-    const double t = static_cast<double>(k) * settings.dt_seconds;
-    driver.advance(t - driver.timeSeconds());
-    recorder.record(t, driver.particles());
-    report(progress, "capture", static_cast<double>(k) / static_cast<double>(frames));
-  }
-  report(progress, "capture", 1.0);  // also when the driver finished early
+  const TriangleMesh object = scene.object.load();
+  return buildDrivers({scene, object, seed, {}}, nullptr);
 }
 
 RunResult runScene(const Scene& scene, const RunOptions& options) {
   const std::uint64_t seed = options.seed.value_or(scene.seed);
+  const bool visuals = options.write_visuals && !options.output_dir.empty();
   RunResult result;
 
-  auto start = Clock::now();
-  report(options.progress, "sensors", 0.0);
   const TriangleMesh object = scene.object.load();
-  const landscape::InteractionSpace space = makeSpace(scene, object);
-  // Shared so that keep_fields can hand the sensors to the caller without a copy.
-  const auto fieldPtr = std::make_shared<const landscape::SensorField>(
-      landscape::SensorField::build(object, space, scene.sensors, Rng::mix(seed, 1)));
-  const landscape::SensorField& field = *fieldPtr;
-  const SurfaceQuery surface(object);
-  report(options.progress, "sensors", 1.0);
-  result.timings.sensors = secondsSince(start);
-
-  start = Clock::now();
   FluidDrivers fluids;
-  const bool frames = options.write_visuals && !options.output_dir.empty();
-  auto driver =
-      buildDrivers(scene, seed, frames ? options.output_dir : std::filesystem::path(), &fluids);
-  landscape::Recorder recorder(field, scene.capture.max_samples);
-  capture(*driver, recorder, scene.capture, options.progress);
-  result.timings.capture = secondsSince(start);
+  auto driver = buildDrivers(
+      {scene, object, seed, visuals ? options.output_dir : std::filesystem::path()}, &fluids);
+  PipelineOptions pipelineOptions;
+  pipelineOptions.keep_fields = (visuals && scene.output.fields_vdb) || options.keep_fields;
+  pipelineOptions.progress = options.progress;
+  // Settings were checked at load; a space flat around this object is found here, named.
+  scene.interaction_space.resolve(object, scene.source.string() + ": /interaction_space");
+  PipelineResult run = runPipeline(object, scene.landscapeSettings(), *driver,
+                                   {scene.name, scene.hash, seed}, pipelineOptions);
+  const landscape::Recorder& recorder = *run.recorder;
+  const landscape::SensorField& field = *run.sensor_field;
+  const landscape::Signature& sig = run.signature;
+  result.timings = run.timings;
   result.samples = recorder.samples().size();
   result.recorder_bytes = recorder.memoryBytes();
 
-  start = Clock::now();
-  const bool visuals = options.write_visuals && !options.output_dir.empty();
-  landscape::EncodeResult encoded = landscape::encode(
-      recorder, surface, scene.encoder, (visuals && scene.output.fields_vdb) || options.keep_fields,
-      options.progress);
-  landscape::Signature& sig = encoded.signature;
-  sig.scene_name = scene.name;
-  sig.scene_hash = scene.hash;
-  sig.seed = seed;
-  sig.settings.sample_distance = scene.sensors.sample_distance;
-  sig.settings.capture_dt_seconds = scene.capture.dt_seconds;
-  sig.stats.particles = recorder.distinctParticles();
-  result.timings.encode = secondsSince(start);
-
   if (!options.output_dir.empty()) {
-    start = Clock::now();
+    const auto start = Clock::now();
     const auto& dir = options.output_dir;
     report(options.progress, "write", 0.0);
     landscape::writeSignatureJson(dir / "signature.sig.json", sig);
     landscape::writeSignatureBinary(dir / "signature.sig", sig);
     if (visuals) {
-      landscape::writeSignatureSvg(dir / "signature.svg", sig);
+      analysis::writeSignatureSvg(dir / "signature.svg", sig);
       if (scene.output.object_vtk) vtk::writeMesh(dir / "object.vtk", object);
       if (scene.output.sensors_vtk) writeSensors(dir / "sensors.vtk", recorder);
       if (scene.output.trajectories_vtk) writeTrajectories(dir / "trajectories.vtk", recorder);
       if (scene.output.fields_vdb) {
-        landscape::writeFieldsVdb(dir / "fields.vdb", field, encoded.fields,
+        landscape::writeFieldsVdb(dir / "fields.vdb", field, run.fields,
                                   scene.encoder.field_resolution);
       }
       if (scene.output.sensor_index_vdb) field.writeVdb(dir / "sensor_index.vdb");
     }
     result.timings.write = secondsSince(start);
-    const nlohmann::json run = {{"scene", scene.source.string()},
-                                {"seed", seed},
-                                {"threads", tbb::global_control::active_value(
-                                                tbb::global_control::max_allowed_parallelism)},
-                                {"sensors", field.sensors().size()},
-                                {"surface_samples", field.surfaceSamples().size()},
-                                {"frames", recorder.frameTimes().size()},
-                                {"samples", result.samples},
-                                {"recorder_bytes", result.recorder_bytes},
-                                {"fluid", fluidReport(fluids)},
-                                {"timings_seconds",
-                                 {{"sensors", result.timings.sensors},
-                                  {"capture", result.timings.capture},
-                                  {"encode", result.timings.encode},
-                                  {"write", result.timings.write}}}};
-    writeTextAtomically(dir / "run.json", run.dump(2) + "\n");
+    const nlohmann::json runJson = {{"scene", scene.source.string()},
+                                    {"seed", seed},
+                                    {"threads", tbb::global_control::active_value(
+                                                    tbb::global_control::max_allowed_parallelism)},
+                                    {"sensors", field.sensors().size()},
+                                    {"surface_samples", field.surfaceSamples().size()},
+                                    {"frames", recorder.frameTimes().size()},
+                                    {"samples", result.samples},
+                                    {"recorder_bytes", result.recorder_bytes},
+                                    {"fluid", fluidReport(fluids)},
+                                    {"timings_seconds",
+                                     {{"sensors", result.timings.sensors},
+                                      {"capture", result.timings.capture},
+                                      {"encode", result.timings.encode},
+                                      {"write", result.timings.write}}}};
+    writeTextAtomically(dir / "run.json", runJson.dump(2) + "\n");
     report(options.progress, "write", 1.0);
   }
   if (options.keep_fields) {
-    result.fields = std::move(encoded.fields);
-    result.sensor_field = fieldPtr;
+    result.fields = std::move(run.fields);
+    result.sensor_field = run.sensor_field;
     result.object = object;
   }
-  result.signature = std::move(sig);
+  result.signature = std::move(run.signature);
   return result;
 }
 

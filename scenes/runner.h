@@ -7,12 +7,11 @@
 #include <memory>
 #include <optional>
 
-#include "core/closest_point.h"
-#include "core/progress.h"
-#include "drivers/motion_driver.h"
-#include "landscape/encoder.h"
-#include "landscape/recorder.h"
-#include "scenes/scene.h"
+#include "il/core/closest_point.h"
+#include "il/core/progress.h"
+#include "il/drivers/motion_driver.h"
+#include "il/scenes/pipeline.h"
+#include "il/scenes/scene.h"
 
 namespace il::scenes {
 
@@ -24,11 +23,6 @@ struct RunOptions {
   /// RunResult (saliency, correspondence).
   bool keep_fields = false;
   ProgressFn progress;
-};
-
-/// Seconds spent per stage (kept out of the signature, written to run.json).
-struct RunTimings {
-  double sensors = 0, capture = 0, encode = 0, write = 0;
 };
 
 struct RunResult {
@@ -46,12 +40,8 @@ struct RunResult {
 /// Builds the scene's drivers (a CompositeDriver when there are several), seeded from `seed`.
 std::unique_ptr<drivers::MotionDriver> makeDrivers(const Scene& scene, std::uint64_t seed);
 
-/// @brief Runs the capture loop: records frame 0 at t = 0, then advances the driver by the
-/// capture step and records, until the duration is reached or the driver is finished.
-void capture(drivers::MotionDriver& driver, landscape::Recorder& recorder,
-             const landscape::CaptureSettings& settings, const ProgressFn& progress = {});
-
-/// @brief Runs the whole pipeline and writes, under `options.output_dir`:
+/// @brief Builds the scene's drivers and runs them through runPipeline() with the scene's
+/// name, hash and seed as the signature's identity, then writes, under `options.output_dir`:
 /// signature.sig.json, signature.sig, run.json (timings; the only non-deterministic file)
 /// and, when asked, signature.svg, object.vtk, sensors.vtk, trajectories.vtk, fields.vdb,
 /// sensor_index.vdb.

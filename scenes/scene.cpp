@@ -1,17 +1,17 @@
-#include "scenes/scene.h"
+#include "il/scenes/scene.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <numbers>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/hash.h"
-#include "core/mesh_io.h"
-#include "scenes/json_reader.h"
-#include "scenes/procedural.h"
-#include "scenes/scene_readers.h"
+#include "il/core/atomic_file.h"
+#include "il/core/error.h"
+#include "il/core/hash.h"
+#include "il/core/mesh_io.h"
+#include "il/scenes/json_reader.h"
+#include "il/scenes/procedural.h"
+#include "il/scenes/scene_readers.h"
 
 namespace il::scenes {
 namespace detail {
@@ -43,7 +43,6 @@ void readTransform(ObjectReader r, TransformSpec& t) {
 
 namespace {
 
-using detail::ObjectReader;
 using detail::readTransform;
 using detail::unitScale;
 using nlohmann::json;
@@ -245,7 +244,8 @@ void readSphDriver(ObjectReader& r, DriverSpec& d, const std::filesystem::path& 
 }
 
 DriverSpec readDriver(ObjectReader r, const std::filesystem::path& sceneDir,
-                      const std::string& file) {
+                      const std::string& file, const DriverRegistry& registry,
+                      std::vector<std::filesystem::path>& customFiles) {
   DriverSpec d;
   d.type = r.required<std::string>("type");
   if (d.type == "rigid") {
@@ -261,8 +261,13 @@ DriverSpec readDriver(ObjectReader r, const std::filesystem::path& sceneDir,
     readSphDriver(r, d, sceneDir, file);
   } else if (d.type == "skinned") {
     detail::readSkinnedDriver(r, d, sceneDir, file);
+  } else if (const DriverReader* reader = registry.find(d.type)) {
+    d.custom = (*reader)(r, DriverLoadContext{sceneDir, &customFiles});
+    if (!d.custom) r.fail("type", "'" + d.type + "': the registered reader returned no factory");
   } else {
-    r.fail("type", "is '" + d.type + "' (valid: rigid, replay, sph, skinned)");
+    std::string valid;
+    for (const std::string& t : registry.types()) valid += (valid.empty() ? "" : ", ") + t;
+    r.fail("type", "is '" + d.type + "' (valid: " + valid + ")");
   }
   r.finish();
   return d;
@@ -324,7 +329,8 @@ TriangleMesh MeshSpec::load() const {
   return m;
 }
 
-Scene parseScene(const std::string& text, const std::filesystem::path& source) {
+Scene parseScene(const std::string& text, const std::filesystem::path& source,
+                 const DriverRegistry& registry) {
   const std::string file = source.string();
   json j;
   try {
@@ -362,9 +368,10 @@ Scene parseScene(const std::string& text, const std::filesystem::path& source) {
 
   const auto drivers = root.array("drivers");
   if (drivers.empty()) root.fail("drivers", "must hold at least one driver");
+  std::vector<std::filesystem::path> customFiles;  // read by custom drivers: hashed
   for (std::size_t i = 0; i < drivers.size(); ++i) {
-    s.drivers.push_back(
-        readDriver(ObjectReader(*drivers[i], "/drivers/" + std::to_string(i), file), dir, file));
+    s.drivers.push_back(readDriver(ObjectReader(*drivers[i], "/drivers/" + std::to_string(i), file),
+                                   dir, file, registry, customFiles));
     if (s.drivers.back().type == "sph") {
       validateIn(s.drivers.back().sph, "/drivers/" + std::to_string(i), file);
     }
@@ -434,13 +441,14 @@ Scene parseScene(const std::string& text, const std::filesystem::path& source) {
     }
     if (d.stirrer && !d.stirrer->resolved.empty()) hasher.updateFile(d.stirrer->resolved);
   }
+  for (const auto& f : customFiles) hasher.updateFile(f);
   s.hash = hasher.hex();
   return s;
 }
 
-Scene loadScene(const std::filesystem::path& path) {
+Scene loadScene(const std::filesystem::path& path, const DriverRegistry& drivers) {
   if (!std::filesystem::exists(path)) throw IoError(path.string() + ": no such scene file");
-  return parseScene(readFile(path), path);
+  return parseScene(readFile(path), path, drivers);
 }
 
 std::filesystem::path sceneLibraryDir() {

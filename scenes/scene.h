@@ -14,13 +14,15 @@
 #include <string>
 #include <vector>
 
-#include "core/mesh.h"
-#include "drivers/procedural_rig.h"
-#include "drivers/skinned_driver.h"
-#include "drivers/sph_driver.h"
-#include "landscape/encoder.h"
-#include "landscape/recorder.h"
-#include "landscape/sensor_field.h"
+#include "il/core/mesh.h"
+#include "il/drivers/procedural_rig.h"
+#include "il/drivers/skinned_driver.h"
+#include "il/drivers/sph_driver.h"
+#include "il/landscape/encoder.h"
+#include "il/landscape/recorder.h"
+#include "il/landscape/sensor_field.h"
+#include "il/scenes/driver_registry.h"
+#include "il/scenes/pipeline.h"
 
 namespace il::scenes {
 
@@ -92,7 +94,9 @@ struct SkinnedSpec {
 
 /// One motion driver. `type` selects which fields apply.
 struct DriverSpec {
-  std::string type;  ///< "rigid", "replay", "sph" or "skinned"
+  std::string type;  ///< "rigid", "replay", "sph", "skinned" or a registered custom type
+  /// Custom types: the factory their DriverReader returned when the scene was loaded.
+  DriverFactory custom;
   // rigid
   MeshSpec shape;  ///< the moving mesh (JSON: mesh, units, transform at the driver level)
   std::size_t particle_count = 2000;
@@ -121,12 +125,6 @@ drivers::SkinnedDriverSettings skinnedDriverSettings(const DriverSpec& spec);
 drivers::SkinnedModel skinnedModel(const DriverSpec& spec, const TriangleMesh& object,
                                    const std::string& where);
 
-/// Where sensors observe: object bounds plus margin, or an explicit box.
-struct InteractionSpaceSpec {
-  double margin = 1.0;
-  std::optional<std::array<double, 3>> min, max;
-};
-
 /// Which files a run writes besides the signature.
 struct OutputSpec {
   bool object_vtk = true;
@@ -152,13 +150,20 @@ struct Scene {
   std::filesystem::path source;  ///< the scene file
   /// FNV-1a over the canonical scene JSON and the bytes of every referenced file.
   std::string hash;
+
+  /// The settings runPipeline takes (interaction_space, capture, sensors, encoder).
+  LandscapeSettings landscapeSettings() const {
+    return {interaction_space, sensors, capture, encoder};
+  }
 };
 
 /// @brief Parses and validates a scene file.
+/// @param drivers the driver types the scene may name (built-in ones only by default).
 /// @throw IoError (missing/unreadable file, bad JSON), ConfigError (schema).
-Scene loadScene(const std::filesystem::path& path);
+Scene loadScene(const std::filesystem::path& path, const DriverRegistry& drivers = {});
 /// Same from JSON text; `source` names the file for messages and resolves relative paths.
-Scene parseScene(const std::string& text, const std::filesystem::path& source);
+Scene parseScene(const std::string& text, const std::filesystem::path& source,
+                 const DriverRegistry& drivers = {});
 
 /// Folder of the built-in scene library.
 std::filesystem::path sceneLibraryDir();

@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <string>
 
-#include "scenes/json_reader.h"
-#include "scenes/scene.h"
+#include "il/scenes/json_reader.h"
+#include "il/scenes/scene.h"
 
 namespace il::scenes::detail {
 

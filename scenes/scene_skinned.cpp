@@ -1,4 +1,4 @@
-#include "scenes/scene.h"
+#include "il/scenes/scene.h"
 
 // The "skinned" driver of the scene format: reading its JSON object (a procedural rig and
 // action, or an animation file) and turning the spec into the driver's settings and model.
@@ -12,15 +12,14 @@
 #include <optional>
 #include <string>
 
-#include "core/error.h"
-#include "drivers/animation_loader.h"
-#include "scenes/json_reader.h"
-#include "scenes/scene_readers.h"
+#include "il/core/error.h"
+#include "il/drivers/animation_loader.h"
+#include "il/scenes/json_reader.h"
+#include "il/scenes/scene_readers.h"
 
 namespace il::scenes {
 namespace {
 
-using detail::ObjectReader;
 using detail::readTransform;
 using detail::unitScale;
 using nlohmann::json;

@@ -1,4 +1,4 @@
-#include "sph/boundary.h"
+#include "il/sph/boundary.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,8 +7,8 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include "core/error.h"
-#include "sph/neighbor_grid.h"
+#include "il/core/error.h"
+#include "il/sph/neighbor_grid.h"
 
 namespace il::sph {
 

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "core/closest_point.h"
-#include "core/mesh.h"
-#include "sph/kernels.h"
+#include "il/core/closest_point.h"
+#include "il/core/mesh.h"
+#include "il/sph/kernels.h"
 
 namespace il::sph {
 

@@ -1,13 +1,13 @@
-#include "sph/emitter.h"
+#include "il/sph/emitter.h"
 
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <sstream>
 
-#include "core/error.h"
-#include "core/random.h"
-#include "sph/solver.h"
+#include "il/core/error.h"
+#include "il/core/random.h"
+#include "il/sph/solver.h"
 
 namespace il::sph {
 namespace {

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "core/particle_view.h"
-#include "core/types.h"
+#include "il/core/particle_view.h"
+#include "il/core/types.h"
 
 namespace il::sph {
 

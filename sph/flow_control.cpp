@@ -1,6 +1,6 @@
-#include "sph/flow_control.h"
+#include "il/sph/flow_control.h"
 
-#include "sph/solver.h"
+#include "il/sph/solver.h"
 
 namespace il::sph {
 

@@ -6,9 +6,9 @@
 #include <memory>
 #include <vector>
 
-#include "sph/emitter.h"
-#include "sph/sink.h"
-#include "sph/wind_tunnel.h"
+#include "il/sph/emitter.h"
+#include "il/sph/sink.h"
+#include "il/sph/wind_tunnel.h"
 
 namespace il::sph {
 

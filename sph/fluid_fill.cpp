@@ -1,4 +1,4 @@
-#include "sph/fluid_fill.h"
+#include "il/sph/fluid_fill.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,8 +8,8 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include "core/error.h"
-#include "sph/solver.h"
+#include "il/core/error.h"
+#include "il/sph/solver.h"
 
 namespace il::sph {
 

@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <span>
 
-#include "core/mesh.h"
-#include "core/types.h"
+#include "il/core/mesh.h"
+#include "il/core/types.h"
 
 namespace il::sph {
 

@@ -1,6 +1,6 @@
-#include "sph/kernels.h"
+#include "il/sph/kernels.h"
 
-#include "core/error.h"
+#include "il/core/error.h"
 
 namespace il::sph {
 

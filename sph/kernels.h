@@ -14,7 +14,7 @@
 #include <emmintrin.h>
 #endif
 
-#include "core/types.h"
+#include "il/core/types.h"
 
 namespace il::sph {
 

@@ -1,4 +1,4 @@
-#include "sph/neighbor_grid.h"
+#include "il/sph/neighbor_grid.h"
 
 #include <algorithm>
 #include <atomic>
@@ -23,7 +23,7 @@
 #define IL_GRID_SIMD 0
 #endif
 
-#include "core/error.h"
+#include "il/core/error.h"
 
 namespace il::sph {
 

@@ -8,7 +8,7 @@
 #include <span>
 #include <vector>
 
-#include "core/types.h"
+#include "il/core/types.h"
 
 namespace il::sph {
 

@@ -1,4 +1,4 @@
-#include "sph/non_pressure_force.h"
+#include "il/sph/non_pressure_force.h"
 
 #include <vector>
 

@@ -5,7 +5,7 @@
 #include <span>
 #include <string>
 
-#include "sph/step_context.h"
+#include "il/sph/step_context.h"
 
 namespace il::sph {
 

@@ -1,8 +1,8 @@
-#include "sph/particle_vtk.h"
+#include "il/sph/particle_vtk.h"
 
 #include <algorithm>
 
-#include "core/vtk.h"
+#include "il/core/vtk.h"
 
 namespace il::sph {
 

@@ -4,7 +4,7 @@
 
 #include <filesystem>
 
-#include "sph/solver.h"
+#include "il/sph/solver.h"
 
 namespace il::sph {
 

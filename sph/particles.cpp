@@ -1,4 +1,4 @@
-#include "sph/particles.h"
+#include "il/sph/particles.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 #include <tbb/parallel_reduce.h>
 #include <tbb/parallel_sort.h>
 
-#include "core/error.h"
+#include "il/core/error.h"
 
 namespace il::sph {
 

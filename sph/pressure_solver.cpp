@@ -1,8 +1,8 @@
-#include "sph/pressure_solver.h"
+#include "il/sph/pressure_solver.h"
 
-#include "core/error.h"
-#include "sph/pressure_solver_dfsph.h"
-#include "sph/pressure_solver_wcsph.h"
+#include "il/core/error.h"
+#include "il/sph/pressure_solver_dfsph.h"
+#include "il/sph/pressure_solver_wcsph.h"
 
 namespace il::sph {
 

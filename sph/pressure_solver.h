@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "sph/step_context.h"
+#include "il/sph/step_context.h"
 
 namespace il::sph {
 

@@ -1,4 +1,4 @@
-#include "sph/pressure_solver_dfsph.h"
+#include "il/sph/pressure_solver_dfsph.h"
 
 #include <algorithm>
 #include <limits>
@@ -7,8 +7,8 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
-#include "sph/dfsph_pair_sums.h"
-#include "sph/particles.h"
+#include "il/sph/dfsph_pair_sums.h"
+#include "il/sph/particles.h"
 
 namespace il::sph {
 

@@ -4,7 +4,7 @@
 
 #include <Eigen/Core>
 
-#include "sph/pressure_solver.h"
+#include "il/sph/pressure_solver.h"
 
 namespace il::sph::detail {
 struct DfsphPairArrays;

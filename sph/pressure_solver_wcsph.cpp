@@ -1,4 +1,4 @@
-#include "sph/pressure_solver_wcsph.h"
+#include "il/sph/pressure_solver_wcsph.h"
 
 #include <cmath>
 #include <limits>

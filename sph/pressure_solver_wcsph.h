@@ -2,7 +2,7 @@
 /// @file
 /// @brief Weakly compressible SPH pressure (Becker & Teschner 2007).
 
-#include "sph/pressure_solver.h"
+#include "il/sph/pressure_solver.h"
 
 namespace il::sph {
 

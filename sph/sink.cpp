@@ -1,10 +1,10 @@
-#include "sph/sink.h"
+#include "il/sph/sink.h"
 
 #include <cmath>
 #include <sstream>
 
-#include "core/error.h"
-#include "sph/solver.h"
+#include "il/core/error.h"
+#include "il/sph/solver.h"
 
 namespace il::sph {
 

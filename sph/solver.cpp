@@ -1,4 +1,4 @@
-#include "sph/solver.h"
+#include "il/sph/solver.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,8 +9,8 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
-#include "core/error.h"
-#include "sph/fluid_fill.h"
+#include "il/core/error.h"
+#include "il/sph/fluid_fill.h"
 
 namespace il::sph {
 

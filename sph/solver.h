@@ -8,16 +8,16 @@
 #include <string>
 #include <vector>
 
-#include "core/mesh.h"
-#include "core/particle_view.h"
-#include "sph/boundary.h"
-#include "sph/kernels.h"
-#include "sph/neighbor_grid.h"
-#include "sph/non_pressure_force.h"
-#include "sph/particles.h"
-#include "sph/pressure_solver.h"
-#include "sph/solver_settings.h"
-#include "sph/step_context.h"
+#include "il/core/mesh.h"
+#include "il/core/particle_view.h"
+#include "il/sph/boundary.h"
+#include "il/sph/kernels.h"
+#include "il/sph/neighbor_grid.h"
+#include "il/sph/non_pressure_force.h"
+#include "il/sph/particles.h"
+#include "il/sph/pressure_solver.h"
+#include "il/sph/solver_settings.h"
+#include "il/sph/step_context.h"
 
 namespace il::sph {
 

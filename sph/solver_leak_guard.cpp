@@ -5,7 +5,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_reduce.h>
 
-#include "sph/solver.h"
+#include "il/sph/solver.h"
 
 namespace il::sph {
 

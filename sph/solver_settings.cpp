@@ -1,11 +1,11 @@
-#include "sph/solver_settings.h"
+#include "il/sph/solver_settings.h"
 
 #include <cmath>
 #include <sstream>
 
-#include "core/error.h"
-#include "sph/kernels.h"
-#include "sph/pressure_solver.h"
+#include "il/core/error.h"
+#include "il/sph/kernels.h"
+#include "il/sph/pressure_solver.h"
 
 namespace il::sph {
 

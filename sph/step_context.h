@@ -4,9 +4,9 @@
 
 #include <span>
 
-#include "core/types.h"
-#include "sph/neighbor_grid.h"
-#include "sph/solver_settings.h"
+#include "il/core/types.h"
+#include "il/sph/neighbor_grid.h"
+#include "il/sph/solver_settings.h"
 
 namespace il::sph {
 

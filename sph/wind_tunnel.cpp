@@ -1,11 +1,11 @@
-#include "sph/wind_tunnel.h"
+#include "il/sph/wind_tunnel.h"
 
 #include <cmath>
 #include <sstream>
 
-#include "core/error.h"
-#include "sph/fluid_fill.h"
-#include "sph/solver.h"
+#include "il/core/error.h"
+#include "il/sph/fluid_fill.h"
+#include "il/sph/solver.h"
 
 namespace il::sph {
 

@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "core/mesh.h"
-#include "core/particle_view.h"
-#include "core/types.h"
+#include "il/core/mesh.h"
+#include "il/core/particle_view.h"
+#include "il/core/types.h"
 
 namespace il::sph {
 

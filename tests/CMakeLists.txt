@@ -28,7 +28,7 @@ endif()
 foreach(variant ${IL_GRID_VARIANTS})
   set(name sph_neighbor_grid_${variant}_test)
   add_executable(${name} sph_neighbor_grid_test.cpp ${PROJECT_SOURCE_DIR}/sph/neighbor_grid.cpp)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_include_directories(${name} PRIVATE ${IL_BUILD_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${IL_WARNINGS})
   # Only header parts of core are used, so il::core (and with it il_flags) is not linked:
   # the SSE2 variant gets baseline flags alone.

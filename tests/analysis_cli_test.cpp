@@ -11,21 +11,22 @@
 #include <fstream>
 #include <sstream>
 
-#include "core/atomic_file.h"
-#include "core/mesh_io.h"
-#include "core/random.h"
-#include "landscape/distance_matrix.h"
-#include "landscape/embedding.h"
-#include "landscape/retrieval.h"
-#include "landscape/signature_io.h"
-#include "landscape/weight_fitting.h"
-#include "scenes/procedural.h"
+#include "il/analysis/distance_matrix.h"
+#include "il/analysis/embedding.h"
+#include "il/analysis/retrieval.h"
+#include "il/analysis/weight_fitting.h"
+#include "il/core/atomic_file.h"
+#include "il/core/mesh_io.h"
+#include "il/core/random.h"
+#include "il/landscape/signature_io.h"
+#include "il/scenes/procedural.h"
 
 namespace il {
 namespace {
 
 namespace fs = std::filesystem;
 using namespace landscape;
+using namespace analysis;
 
 // The test binary sits in build/tests, the tool in build/bin.
 const fs::path kTool = IL_LANDSCAPE_BIN;

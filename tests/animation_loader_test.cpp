@@ -1,4 +1,4 @@
-#include "drivers/animation_loader.h"
+#include "il/drivers/animation_loader.h"
 
 #include <gtest/gtest.h>
 
@@ -10,8 +10,8 @@
 #include <sstream>
 #include <string>
 
-#include "core/error.h"
-#include "drivers/skinned_driver.h"
+#include "il/core/error.h"
+#include "il/drivers/skinned_driver.h"
 
 using namespace il;
 using namespace il::drivers;

@@ -1,4 +1,4 @@
-#include "core/atomic_file.h"
+#include "il/core/atomic_file.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -11,7 +11,7 @@
 #include <fstream>
 #include <string>
 
-#include "core/error.h"
+#include "il/core/error.h"
 
 namespace il {
 namespace {

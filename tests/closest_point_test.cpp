@@ -1,4 +1,4 @@
-#include "core/closest_point.h"
+#include "il/core/closest_point.h"
 
 #include <gtest/gtest.h>
 #include <tbb/blocked_range.h>
@@ -9,9 +9,9 @@
 #include <map>
 #include <vector>
 
-#include "core/error.h"
-#include "core/random.h"
-#include "core/surface_sampling.h"
+#include "il/core/error.h"
+#include "il/core/random.h"
+#include "il/core/surface_sampling.h"
 
 namespace il {
 namespace {

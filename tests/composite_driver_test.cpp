@@ -1,4 +1,4 @@
-#include "drivers/composite_driver.h"
+#include "il/drivers/composite_driver.h"
 
 #include <gtest/gtest.h>
 
@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "core/error.h"
-#include "drivers/rigid_driver.h"
+#include "il/core/error.h"
+#include "il/drivers/rigid_driver.h"
 
 namespace il::drivers {
 namespace {

@@ -1,7 +1,7 @@
 // Correspondence: an object against itself maps to itself; a moved and scaled copy under
 // the same (moved, scaled) interaction recovers the same sides; a mirrored interaction
 // moves the salient side; files round-trip.
-#include "landscape/correspondence.h"
+#include "il/analysis/correspondence.h"
 
 #include <gtest/gtest.h>
 
@@ -10,13 +10,14 @@
 #include <sstream>
 #include <string>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/mesh_io.h"
-#include "scenes/runner.h"
-#include "scenes/scene.h"
+#include "il/core/atomic_file.h"
+#include "il/core/error.h"
+#include "il/core/mesh_io.h"
+#include "il/scenes/runner.h"
+#include "il/scenes/scene.h"
 
-namespace il::landscape {
+namespace il::analysis {
+using namespace il::landscape;  // the signatures and sensors analysed here
 namespace {
 
 const std::filesystem::path kDir = std::filesystem::path(IL_TEST_OUTPUT_DIR) / "correspondence";
@@ -173,4 +174,4 @@ TEST(Correspondence, RejectsBadSettingsAndEmptyMaps) {
 }
 
 }  // namespace
-}  // namespace il::landscape
+}  // namespace il::analysis

@@ -1,5 +1,5 @@
 // Dataset runs: globs, labels, resume after a kill, shards and merge, failed items.
-#include "scenes/dataset.h"
+#include "il/scenes/dataset.h"
 
 #include <unistd.h>
 
@@ -11,9 +11,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "scenes/procedural.h"
+#include "il/core/atomic_file.h"
+#include "il/core/error.h"
+#include "il/scenes/procedural.h"
 
 namespace il::scenes {
 namespace {

@@ -1,14 +1,15 @@
-#include "landscape/distance_matrix.h"
+#include "il/analysis/distance_matrix.h"
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
 #include <cstring>
 
-#include "core/error.h"
+#include "il/core/error.h"
 #include "landscape_test_util.h"
 
-namespace il::landscape {
+namespace il::analysis {
+using namespace il::landscape;  // the signatures and sensors analysed here
 namespace {
 
 std::vector<Signature> randomSignatures(std::size_t n) {
@@ -102,4 +103,4 @@ TEST(DistanceMatrix, ValidateFindsBadEntries) {
 }
 
 }  // namespace
-}  // namespace il::landscape
+}  // namespace il::analysis

@@ -1,4 +1,4 @@
-#include "landscape/embedding.h"
+#include "il/analysis/embedding.h"
 
 #include <gtest/gtest.h>
 
@@ -6,11 +6,12 @@
 #include <Eigen/SVD>
 #include <cmath>
 
-#include "core/error.h"
-#include "core/random.h"
+#include "il/core/error.h"
+#include "il/core/random.h"
 #include "landscape_test_util.h"
 
-namespace il::landscape {
+namespace il::analysis {
+using namespace il::landscape;  // the signatures and sensors analysed here
 namespace {
 
 DistanceMatrix euclidean(const Eigen::MatrixXd& x) {
@@ -107,4 +108,4 @@ TEST(ClassDistanceRatios, MatchesHandComputedValues) {
 }
 
 }  // namespace
-}  // namespace il::landscape
+}  // namespace il::analysis

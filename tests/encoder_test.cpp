@@ -1,4 +1,4 @@
-#include "landscape/encoder.h"
+#include "il/landscape/encoder.h"
 
 #include <gtest/gtest.h>
 
@@ -6,11 +6,11 @@
 
 #include <tbb/global_control.h>
 
-#include "core/error.h"
-#include "core/random.h"
-#include "landscape/signature_io.h"
+#include "il/core/error.h"
+#include "il/core/random.h"
+#include "il/landscape/signature_io.h"
+#include "il/scenes/procedural.h"
 #include "landscape_test_util.h"
-#include "scenes/procedural.h"
 
 namespace il::landscape {
 namespace {
@@ -25,7 +25,7 @@ struct ChairCapture {
     return SensorField::build(object, space, s, 7);
   }();
   SurfaceQuery surface{object};
-  Recorder recorder{field, 10'000'000};
+  Recorder recorder{field, {.max_samples = 10'000'000}};
 
   explicit ChairCapture(int frames = 40) {
     Rng rng(3);
@@ -51,18 +51,18 @@ TEST(Encoder, SameInputGivesBitIdenticalSignatureAtOneAndTwoThreads) {
   std::string one, two;
   {
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
-    one = signatureToJson(encode(capture.recorder, capture.surface, {}).signature);
+    one = signatureToJson(encode(capture.recorder, capture.surface, {}, {"test", "", 0}).signature);
   }
   {
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
-    two = signatureToJson(encode(capture.recorder, capture.surface, {}).signature);
+    two = signatureToJson(encode(capture.recorder, capture.surface, {}, {"test", "", 0}).signature);
   }
   EXPECT_EQ(one, two);
 }
 
 TEST(Encoder, HistogramsAreNormalisedAndSpansArePrefixes) {
   ChairCapture capture;
-  const Signature sig = encode(capture.recorder, capture.surface, {}).signature;
+  const Signature sig = encode(capture.recorder, capture.surface, {}, {"test", "", 0}).signature;
   ASSERT_EQ(sig.spans.size(), 8u);
   EXPECT_EQ(sig.full().samples, capture.recorder.samples().size());
   EXPECT_EQ(sig.stats.sensors, capture.field.sensors().size());
@@ -93,11 +93,11 @@ TEST(Encoder, ApproachingTheSurfaceGivesNegativeOrientation) {
   EncoderSettings settings;
   settings.time_spans = 1;
   for (float sign : {-1.f, 1.f}) {
-    Recorder rec(field, 1'000'000);
+    Recorder rec(field, {.max_samples = 1'000'000});
     rec.record(0.0, il::testing::gridParticles(space.box, 8, [&](const Vec3f&) {
                       return Vec3f(0, 0, sign);
                     }).view());
-    const Signature sig = encode(rec, surface, settings).signature;
+    const Signature sig = encode(rec, surface, settings, {"test", "", 0}).signature;
     const auto& h = sig.full().histograms[5];
     // All mass in the first bin (o = -1) when falling, the last (o = +1) when rising.
     EXPECT_NEAR(sign < 0 ? h.front() : h.back(), 1.0, 1e-12);
@@ -111,14 +111,14 @@ TEST(Encoder, DistanceWeightFavoursCellsNearTheSurface) {
   space.box = Aabb(Vec3f(-1, -1, 0), Vec3f(1, 1, 2));
   const SensorField field = SensorField::fromSamples({}, space, 4);
   const SurfaceQuery surface(floor);
-  Recorder rec(field, 1'000'000);
+  Recorder rec(field, {.max_samples = 1'000'000});
   il::testing::Particles p = il::testing::gridParticles(space.box, 8, [](const Vec3f& x) {
     return x.z() < 0.25f ? Vec3f(0.1f, 0, 0) : Vec3f(10.f, 0, 0);
   });
   rec.record(0.0, p.view());
   EncoderSettings settings;
   settings.time_spans = 1;
-  const Signature sig = encode(rec, surface, settings).signature;
+  const Signature sig = encode(rec, surface, settings, {"test", "", 0}).signature;
   const auto& speed = sig.full().histograms[4];
   // Cell layer k sits at height z = (k + 0.5) / 4 in a sensor of size r = 2; its weight is
   // exp(-(z / r)^2). Only the lowest layer is slow (|u| = 0.1 maps to bin 1; |u| = 10 to
@@ -147,10 +147,10 @@ TEST(Encoder, InvalidSettingsNameTheField) {
 
 TEST(Encoder, EmptyCaptureGivesEmptySpans) {
   ChairCapture capture(0);
-  Recorder empty(capture.field, 10);
+  Recorder empty(capture.field, {.max_samples = 10});
   il::testing::Particles none;
   empty.record(0.0, none.view());
-  const Signature sig = encode(empty, capture.surface, {}).signature;
+  const Signature sig = encode(empty, capture.surface, {}, {"test", "", 0}).signature;
   EXPECT_TRUE(sig.full().empty());
   for (const auto& h : sig.full().histograms) {
     EXPECT_EQ(std::accumulate(h.begin(), h.end(), 0.0), 0.0);

@@ -1,4 +1,4 @@
-#include "core/hash.h"
+#include "il/core/hash.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -7,8 +7,8 @@
 #include <fstream>
 #include <string>
 
-#include "core/error.h"
-#include "core/random.h"
+#include "il/core/error.h"
+#include "il/core/random.h"
 
 namespace il {
 namespace {

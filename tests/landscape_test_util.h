@@ -8,12 +8,12 @@
 #include <tuple>
 #include <vector>
 
-#include "core/particle_view.h"
-#include "core/random.h"
-#include "landscape/distance_matrix.h"
-#include "landscape/recorder.h"
-#include "landscape/sensor_field.h"
-#include "landscape/signature.h"
+#include "il/analysis/distance_matrix.h"
+#include "il/core/particle_view.h"
+#include "il/core/random.h"
+#include "il/landscape/recorder.h"
+#include "il/landscape/sensor_field.h"
+#include "il/landscape/signature.h"
 
 namespace il::testing {
 
@@ -67,9 +67,9 @@ inline landscape::Signature randomSignature(std::uint64_t seed, int bins = 8, in
 
 /// A symmetric n x n distance matrix, zero on the diagonal and at every pair not listed;
 /// each (i, j, d) sets both d(i, j) and d(j, i).
-inline landscape::DistanceMatrix symmetricDistances(
+inline analysis::DistanceMatrix symmetricDistances(
     std::size_t n, std::initializer_list<std::tuple<std::size_t, std::size_t, double>> pairs) {
-  landscape::DistanceMatrix d(n);
+  analysis::DistanceMatrix d(n);
   for (const auto& [i, j, v] : pairs) d(i, j) = d(j, i) = v;
   return d;
 }

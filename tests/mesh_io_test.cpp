@@ -1,4 +1,4 @@
-#include "core/mesh_io.h"
+#include "il/core/mesh_io.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
+#include "il/core/atomic_file.h"
+#include "il/core/error.h"
 
 namespace il {
 namespace {

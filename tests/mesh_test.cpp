@@ -1,4 +1,4 @@
-#include "core/mesh.h"
+#include "il/core/mesh.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -6,7 +6,7 @@
 #include <cmath>
 #include <limits>
 
-#include "core/error.h"
+#include "il/core/error.h"
 
 namespace il {
 namespace {

@@ -1,5 +1,5 @@
 // Bilateral farthest point sampling of motion particles and the shrinking-ball lfs.
-#include "drivers/motion_sampling.h"
+#include "il/drivers/motion_sampling.h"
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -13,10 +13,10 @@
 #include <numbers>
 #include <set>
 
-#include "core/error.h"
-#include "core/random.h"
-#include "drivers/local_feature_size.h"
-#include "scenes/procedural.h"
+#include "il/core/error.h"
+#include "il/core/random.h"
+#include "il/drivers/local_feature_size.h"
+#include "il/scenes/procedural.h"
 
 namespace il::drivers {
 namespace {

@@ -1,13 +1,13 @@
 // Canonical placement into a template frame and the arrangement variants (T1/T2/T3).
-#include "scenes/object_placement.h"
+#include "il/scenes/object_placement.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
-#include "core/error.h"
-#include "scenes/procedural.h"
+#include "il/core/error.h"
+#include "il/scenes/procedural.h"
 
 namespace il::scenes {
 namespace {

@@ -1,13 +1,13 @@
-#include "landscape/poisson_disk.h"
+#include "il/landscape/poisson_disk.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
-#include "core/error.h"
-#include "core/surface_sampling.h"
-#include "scenes/procedural.h"
+#include "il/core/error.h"
+#include "il/core/surface_sampling.h"
+#include "il/scenes/procedural.h"
 
 namespace il::landscape {
 namespace {

@@ -1,11 +1,12 @@
-#include "landscape/prediction.h"
+#include "il/analysis/prediction.h"
 
 #include <gtest/gtest.h>
 
-#include "core/error.h"
-#include "core/random.h"
+#include "il/core/error.h"
+#include "il/core/random.h"
 
-namespace il::landscape {
+namespace il::analysis {
+using namespace il::landscape;  // the signatures and sensors analysed here
 namespace {
 
 constexpr int kBins = 8, kSpans = 8;
@@ -101,4 +102,4 @@ TEST(Prediction, VoteTiesGoToTheCloserLabel) {
 }
 
 }  // namespace
-}  // namespace il::landscape
+}  // namespace il::analysis

@@ -1,6 +1,6 @@
 // Procedural rigs: valid bind poses, and every action keeps the body out of the floor and the
 // object while ending where it should (seat, bed, cup surface), at any speed factor.
-#include "drivers/procedural_rig.h"
+#include "il/drivers/procedural_rig.h"
 
 #include <gtest/gtest.h>
 
@@ -8,9 +8,9 @@
 #include <limits>
 #include <numbers>
 
-#include "core/closest_point.h"
-#include "core/error.h"
-#include "scenes/procedural.h"
+#include "il/core/closest_point.h"
+#include "il/core/error.h"
+#include "il/scenes/procedural.h"
 
 namespace il::drivers {
 namespace {

@@ -1,4 +1,4 @@
-#include "scenes/procedural.h"
+#include "il/scenes/procedural.h"
 
 #include <gtest/gtest.h>
 
@@ -14,11 +14,11 @@
 #include <set>
 #include <sstream>
 
-#include "core/atomic_file.h"
-#include "core/closest_point.h"
-#include "core/error.h"
-#include "core/surface_sampling.h"
-#include "scenes/scene.h"
+#include "il/core/atomic_file.h"
+#include "il/core/closest_point.h"
+#include "il/core/error.h"
+#include "il/core/surface_sampling.h"
+#include "il/scenes/scene.h"
 
 namespace il::scenes {
 namespace {

@@ -1,13 +1,13 @@
-#include "landscape/recorder.h"
+#include "il/landscape/recorder.h"
 
 #include <gtest/gtest.h>
 
 #include <limits>
 
-#include "core/error.h"
-#include "core/random.h"
+#include "il/core/error.h"
+#include "il/core/random.h"
+#include "il/scenes/procedural.h"
 #include "landscape_test_util.h"
-#include "scenes/procedural.h"
 
 namespace il::landscape {
 namespace {
@@ -30,7 +30,7 @@ TEST(Recorder, BinsEveryParticleInsideIntoTheSensorThatHoldsIt) {
                   rng.uniform(grown.min().z(), grown.max().z()));
     p.add(1000 + id, x, Vec3f(1, 2, 3));
   }
-  Recorder recorder(f.field, 1'000'000);
+  Recorder recorder(f.field, {.max_samples = 1'000'000});
   recorder.record(0.5, p.view());
   std::size_t expected = 0, n = 0;
   for (std::size_t i = 0; i < p.x.size(); ++i) {
@@ -52,7 +52,7 @@ TEST(Recorder, BinsEveryParticleInsideIntoTheSensorThatHoldsIt) {
 
 TEST(Recorder, RejectsBadInputWithClearErrors) {
   Fixture f;
-  Recorder recorder(f.field, 3);
+  Recorder recorder(f.field, {.max_samples = 3});
   il::testing::Particles p;
   p.add(7, Vec3f(0, 0, 0.5f), Vec3f::Zero());
   recorder.record(0.0, p.view());

@@ -1,4 +1,4 @@
-#include "drivers/replay_driver.h"
+#include "il/drivers/replay_driver.h"
 
 #include <gtest/gtest.h>
 
@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "core/error.h"
-#include "drivers/trajectory_file.h"
+#include "il/core/error.h"
+#include "il/drivers/trajectory_file.h"
 
 namespace il::drivers {
 namespace {

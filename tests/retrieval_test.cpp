@@ -1,13 +1,14 @@
-#include "landscape/retrieval.h"
+#include "il/analysis/retrieval.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "core/error.h"
+#include "il/core/error.h"
 #include "landscape_test_util.h"
 
-namespace il::landscape {
+namespace il::analysis {
+using namespace il::landscape;  // the signatures and sensors analysed here
 namespace {
 
 /// Six items, classes a = {0, 1, 2} and b = {3, 4, 5}; all distances distinct.
@@ -108,4 +109,4 @@ TEST(Retrieval, OptionsAreValidated) {
 }
 
 }  // namespace
-}  // namespace il::landscape
+}  // namespace il::analysis

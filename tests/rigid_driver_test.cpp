@@ -1,4 +1,4 @@
-#include "drivers/rigid_driver.h"
+#include "il/drivers/rigid_driver.h"
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "core/error.h"
+#include "il/core/error.h"
 
 namespace il::drivers {
 namespace {

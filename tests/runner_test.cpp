@@ -1,5 +1,5 @@
 // End-to-end: a scene file through capture and encoding to files on disk.
-#include "scenes/runner.h"
+#include "il/scenes/runner.h"
 
 #include <gtest/gtest.h>
 
@@ -8,9 +8,9 @@
 
 #include <tbb/global_control.h>
 
-#include "core/atomic_file.h"
-#include "drivers/trajectory_file.h"
-#include "landscape/signature_io.h"
+#include "il/core/atomic_file.h"
+#include "il/drivers/trajectory_file.h"
+#include "il/landscape/signature_io.h"
 
 namespace il::scenes {
 namespace {

@@ -1,6 +1,6 @@
 // Saliency: a flow on one side of a box makes that side salient; the kd-tree evaluation
 // equals a scan over all cells and a hand computation; files are deterministic.
-#include "landscape/saliency.h"
+#include "il/analysis/saliency.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -14,14 +14,15 @@
 
 #include <tbb/global_control.h>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/mesh_io.h"
-#include "scenes/procedural.h"
-#include "scenes/runner.h"
-#include "scenes/scene.h"
+#include "il/core/atomic_file.h"
+#include "il/core/error.h"
+#include "il/core/mesh_io.h"
+#include "il/scenes/procedural.h"
+#include "il/scenes/runner.h"
+#include "il/scenes/scene.h"
 
-namespace il::landscape {
+namespace il::analysis {
+using namespace il::landscape;  // the signatures and sensors analysed here
 namespace {
 
 using ::testing::HasSubstr;
@@ -261,4 +262,4 @@ TEST(Saliency, ViridisEndsAndInvalidSettings) {
 }
 
 }  // namespace
-}  // namespace il::landscape
+}  // namespace il::analysis

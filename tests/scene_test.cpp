@@ -1,11 +1,11 @@
-#include "scenes/scene.h"
+#include "il/scenes/scene.h"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
+#include "il/core/atomic_file.h"
+#include "il/core/error.h"
 
 namespace il::scenes {
 namespace {

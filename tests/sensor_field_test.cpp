@@ -1,4 +1,4 @@
-#include "landscape/sensor_field.h"
+#include "il/landscape/sensor_field.h"
 
 #include <gtest/gtest.h>
 #include <openvdb/io/File.h>
@@ -9,9 +9,9 @@
 #include <numbers>
 #include <vector>
 
-#include "core/error.h"
-#include "core/random.h"
-#include "scenes/procedural.h"
+#include "il/core/error.h"
+#include "il/core/random.h"
+#include "il/scenes/procedural.h"
 
 #ifndef IL_TEST_OUTPUT_DIR
 #define IL_TEST_OUTPUT_DIR "."

@@ -1,14 +1,14 @@
-#include "landscape/shape_distribution.h"
+#include "il/analysis/shape_distribution.h"
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
 #include <cmath>
 
-#include "core/error.h"
-#include "scenes/procedural.h"
+#include "il/core/error.h"
+#include "il/scenes/procedural.h"
 
-namespace il::landscape {
+namespace il::analysis {
 namespace {
 
 TEST(ShapeDistribution, UnitSphereMatchesChordLengthDensity) {
@@ -96,4 +96,4 @@ TEST(ShapeDistribution, OptionsAreValidated) {
 }
 
 }  // namespace
-}  // namespace il::landscape
+}  // namespace il::analysis

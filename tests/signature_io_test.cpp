@@ -1,13 +1,13 @@
-#include "landscape/signature_io.h"
+#include "il/landscape/signature_io.h"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/random.h"
+#include "il/core/atomic_file.h"
+#include "il/core/error.h"
+#include "il/core/random.h"
 
 namespace il::landscape {
 namespace {

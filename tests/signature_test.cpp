@@ -1,10 +1,10 @@
-#include "landscape/signature.h"
+#include "il/landscape/signature.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "core/error.h"
+#include "il/core/error.h"
 #include "landscape_test_util.h"
 
 namespace il::landscape {

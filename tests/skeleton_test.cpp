@@ -1,4 +1,4 @@
-#include "drivers/skeleton.h"
+#include "il/drivers/skeleton.h"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <limits>
 #include <numbers>
 
-#include "core/error.h"
+#include "il/core/error.h"
 
 using namespace il;
 using namespace il::drivers;

@@ -1,4 +1,4 @@
-#include "drivers/skinned_driver.h"
+#include "il/drivers/skinned_driver.h"
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "core/error.h"
+#include "il/core/error.h"
 #include "skinning_test_util.h"
 
 using namespace il;

@@ -1,12 +1,12 @@
-#include "drivers/skinned_mesh.h"
+#include "il/drivers/skinned_mesh.h"
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
 #include <cmath>
 
-#include "core/error.h"
-#include "core/random.h"
+#include "il/core/error.h"
+#include "il/core/random.h"
 #include "skinning_test_util.h"
 
 using namespace il;

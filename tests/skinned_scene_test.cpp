@@ -6,13 +6,13 @@
 #include <filesystem>
 #include <fstream>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "drivers/procedural_rig.h"
-#include "drivers/skinned_driver.h"
-#include "landscape/signature.h"
-#include "scenes/runner.h"
-#include "scenes/scene.h"
+#include "il/core/atomic_file.h"
+#include "il/core/error.h"
+#include "il/drivers/procedural_rig.h"
+#include "il/drivers/skinned_driver.h"
+#include "il/landscape/signature.h"
+#include "il/scenes/runner.h"
+#include "il/scenes/scene.h"
 
 namespace il::scenes {
 namespace {

@@ -7,8 +7,8 @@
 #include <string>
 #include <utility>
 
-#include "core/mesh.h"
-#include "drivers/skinned_mesh.h"
+#include "il/core/mesh.h"
+#include "il/drivers/skinned_mesh.h"
 
 namespace il::testing {
 

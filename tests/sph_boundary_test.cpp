@@ -1,9 +1,9 @@
 #include <gtest/gtest.h>
 
-#include "core/error.h"
-#include "core/surface_sampling.h"
-#include "sph/boundary.h"
-#include "sph/neighbor_grid.h"
+#include "il/core/error.h"
+#include "il/core/surface_sampling.h"
+#include "il/sph/boundary.h"
+#include "il/sph/neighbor_grid.h"
 
 namespace il::sph {
 namespace {

@@ -12,7 +12,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "sph/solver.h"
+#include "il/sph/solver.h"
 
 namespace il::sph {
 namespace {

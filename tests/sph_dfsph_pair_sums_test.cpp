@@ -3,8 +3,8 @@
 #include <cstring>
 #include <vector>
 
-#include "core/random.h"
-#include "sph/dfsph_pair_sums.h"
+#include "il/core/random.h"
+#include "il/sph/dfsph_pair_sums.h"
 
 namespace il::sph::detail {
 namespace {

@@ -1,5 +1,5 @@
 // The fluid driver: tracked subset, respawn, stirrer, and a tiny pour scene end to end.
-#include "drivers/sph_driver.h"
+#include "il/drivers/sph_driver.h"
 
 #include <gtest/gtest.h>
 
@@ -7,10 +7,10 @@
 #include <map>
 #include <set>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "scenes/runner.h"
-#include "scenes/scene.h"
+#include "il/core/atomic_file.h"
+#include "il/core/error.h"
+#include "il/scenes/runner.h"
+#include "il/scenes/scene.h"
 
 namespace il::drivers {
 namespace {

@@ -1,13 +1,13 @@
 // Emitters, sinks, lifetimes and the wind tunnel on small solvers.
-#include "sph/emitter.h"
+#include "il/sph/emitter.h"
 
 #include <gtest/gtest.h>
 
-#include "core/error.h"
-#include "sph/boundary.h"
-#include "sph/flow_control.h"
-#include "sph/fluid_fill.h"
-#include "sph/solver.h"
+#include "il/core/error.h"
+#include "il/sph/boundary.h"
+#include "il/sph/flow_control.h"
+#include "il/sph/fluid_fill.h"
+#include "il/sph/solver.h"
 
 namespace il::sph {
 namespace {

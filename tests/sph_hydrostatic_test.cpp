@@ -20,8 +20,8 @@
 #include <span>
 #include <string>
 
-#include "sph/non_pressure_force.h"
-#include "sph/solver.h"
+#include "il/sph/non_pressure_force.h"
+#include "il/sph/solver.h"
 
 namespace il::sph {
 namespace {

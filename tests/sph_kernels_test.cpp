@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
-#include "core/error.h"
-#include "sph/kernels.h"
+#include "il/core/error.h"
+#include "il/sph/kernels.h"
 
 namespace il::sph {
 namespace {

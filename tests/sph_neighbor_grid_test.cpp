@@ -2,8 +2,8 @@
 
 #include <algorithm>
 
-#include "core/random.h"
-#include "sph/neighbor_grid.h"
+#include "il/core/random.h"
+#include "il/sph/neighbor_grid.h"
 
 namespace il::sph {
 namespace {

@@ -2,8 +2,8 @@
 
 #include <map>
 
-#include "core/random.h"
-#include "sph/particles.h"
+#include "il/core/random.h"
+#include "il/sph/particles.h"
 
 namespace il::sph {
 namespace {

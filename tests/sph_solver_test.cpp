@@ -3,10 +3,10 @@
 #include <filesystem>
 #include <limits>
 
-#include "core/error.h"
-#include "sph/particle_vtk.h"
-#include "sph/pressure_solver_wcsph.h"
-#include "sph/solver.h"
+#include "il/core/error.h"
+#include "il/sph/particle_vtk.h"
+#include "il/sph/pressure_solver_wcsph.h"
+#include "il/sph/solver.h"
 
 namespace il::sph {
 namespace {

@@ -12,12 +12,12 @@
 #include <cstdio>
 #include <memory>
 
-#include "core/mesh.h"
-#include "scenes/procedural.h"
-#include "sph/boundary.h"
-#include "sph/emitter.h"
-#include "sph/flow_control.h"
-#include "sph/solver.h"
+#include "il/core/mesh.h"
+#include "il/scenes/procedural.h"
+#include "il/sph/boundary.h"
+#include "il/sph/emitter.h"
+#include "il/sph/flow_control.h"
+#include "il/sph/solver.h"
 
 namespace il::sph {
 namespace {

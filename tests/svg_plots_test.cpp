@@ -16,14 +16,15 @@
 #include <string>
 #include <vector>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "landscape/analysis_plots.h"
-#include "landscape/signature_plot.h"
-#include "landscape/svg_writer.h"
+#include "il/analysis/analysis_plots.h"
+#include "il/analysis/signature_plot.h"
+#include "il/analysis/svg_writer.h"
+#include "il/core/atomic_file.h"
+#include "il/core/error.h"
 #include "landscape_test_util.h"
 
-namespace il::landscape {
+namespace il::analysis {
+using namespace il::landscape;  // the signatures and sensors analysed here
 namespace {
 
 using ::testing::HasSubstr;
@@ -596,4 +597,4 @@ TEST(SignatureSvg, MalformedSignatureIsDataErrorNamingTheFile) {
 }
 
 }  // namespace
-}  // namespace il::landscape
+}  // namespace il::analysis

@@ -1,4 +1,4 @@
-#include "drivers/trajectory_file.h"
+#include "il/drivers/trajectory_file.h"
 
 #include <gtest/gtest.h>
 #include <zlib.h>
@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "core/error.h"
-#include "core/random.h"
+#include "il/core/error.h"
+#include "il/core/random.h"
 
 namespace il::drivers {
 namespace {

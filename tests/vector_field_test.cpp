@@ -1,15 +1,15 @@
 // Analytic flows through the attribute pipeline: each flow excites the attribute the
 // Appendix says it should, with the value computed by hand.
-#include "landscape/vector_field.h"
+#include "il/landscape/vector_field.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "core/closest_point.h"
-#include "landscape/encoder.h"
+#include "il/core/closest_point.h"
+#include "il/landscape/encoder.h"
+#include "il/scenes/procedural.h"
 #include "landscape_test_util.h"
-#include "scenes/procedural.h"
 
 namespace il::landscape {
 namespace {
@@ -25,13 +25,13 @@ SensorCellData encodeFlow(const std::function<Vec3f(const Vec3f&)>& flow,
   const SensorField field = SensorField::fromSamples({}, space, 4);  // one sensor: U itself
   EXPECT_EQ(field.sensors().size(), 1u);
   const SurfaceQuery surface(scenes::makeBox(Vec3f::Constant(0.2f)));
-  Recorder recorder(field, 1'000'000);
+  Recorder recorder(field, {.max_samples = 1'000'000});
   recorder.record(0.0, il::testing::gridParticles(space.box, res, flow).view());
   EncoderSettings settings;
   settings.field_resolution = res;
   settings.field_mode = mode;
   settings.time_spans = 1;
-  EncodeResult result = encode(recorder, surface, settings, /*keepFields=*/true);
+  EncodeResult result = encode(recorder, surface, settings, {"test", "", 0}, /*keepFields=*/true);
   EXPECT_EQ(result.fields.size(), 1u);
   EXPECT_EQ(result.fields[0].cells.size(), static_cast<std::size_t>(res * res * res));
   return result.fields[0];

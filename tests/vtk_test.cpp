@@ -1,4 +1,4 @@
-#include "core/vtk.h"
+#include "il/core/vtk.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
+#include "il/core/atomic_file.h"
+#include "il/core/error.h"
 
 namespace il::vtk {
 namespace {

@@ -1,16 +1,17 @@
-#include "landscape/weight_fitting.h"
+#include "il/analysis/weight_fitting.h"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <set>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/random.h"
-#include "landscape/retrieval.h"
+#include "il/analysis/retrieval.h"
+#include "il/core/atomic_file.h"
+#include "il/core/error.h"
+#include "il/core/random.h"
 
-namespace il::landscape {
+namespace il::analysis {
+using namespace il::landscape;  // the signatures and sensors analysed here
 namespace {
 
 constexpr int kBins = 8;
@@ -148,4 +149,4 @@ TEST(WeightsFile, RoundTripsAndRejectsBadFiles) {
 }
 
 }  // namespace
-}  // namespace il::landscape
+}  // namespace il::analysis

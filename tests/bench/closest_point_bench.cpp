@@ -15,8 +15,8 @@
 #include <cmath>
 #include <vector>
 
-#include "core/closest_point.h"
-#include "core/random.h"
+#include "il/core/closest_point.h"
+#include "il/core/random.h"
 
 namespace {
 

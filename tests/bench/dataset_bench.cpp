@@ -11,7 +11,7 @@
 #include <filesystem>
 #include <string>
 
-#include "scenes/dataset.h"
+#include "il/scenes/dataset.h"
 
 namespace {
 

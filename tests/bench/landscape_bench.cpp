@@ -9,10 +9,10 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include "core/random.h"
-#include "landscape/encoder.h"
-#include "landscape/vector_field.h"
-#include "scenes/procedural.h"
+#include "il/core/random.h"
+#include "il/landscape/encoder.h"
+#include "il/landscape/vector_field.h"
+#include "il/scenes/procedural.h"
 
 namespace {
 
@@ -54,7 +54,7 @@ void BM_TrackingVdb(benchmark::State& state) {
   std::vector<ParticleId> ids(n);
   for (std::size_t i = 0; i < n; ++i) ids[i] = i;
   for (auto _ : state) {
-    Recorder recorder(w.field, n);
+    Recorder recorder(w.field, {.max_samples = n});
     recorder.record(0.0, {ids, x, v});
     benchmark::DoNotOptimize(recorder.samples().data());
   }
@@ -80,7 +80,7 @@ void BM_TrackingLinearScan(benchmark::State& state) {
 const Recorder& millionSamples() {
   static const Recorder recorder = [] {
     const World& w = World::get();
-    Recorder r(w.field, 2'000'000);
+    Recorder r(w.field, {.max_samples = 2'000'000});
     Rng rng(4);
     std::vector<ParticleId> ids(6500);
     std::vector<Vec3f> x = w.randomPoints(ids.size(), 5), v(ids.size());
@@ -102,7 +102,8 @@ void BM_Encode(benchmark::State& state) {
   EncoderSettings settings;
   settings.time_spans = static_cast<int>(state.range(0));
   for (auto _ : state) {
-    benchmark::DoNotOptimize(encode(r, World::get().surface, settings).signature.spans.data());
+    benchmark::DoNotOptimize(
+        encode(r, World::get().surface, settings, {"test", "", 0}).signature.spans.data());
   }
   state.SetItemsProcessed(state.iterations() * r.samples().size());
   state.counters["samples"] = static_cast<double>(r.samples().size());

@@ -15,9 +15,9 @@
 #include <cmath>
 #include <vector>
 
-#include "drivers/local_feature_size.h"
-#include "drivers/motion_sampling.h"
-#include "scenes/procedural.h"
+#include "il/drivers/local_feature_size.h"
+#include "il/drivers/motion_sampling.h"
+#include "il/scenes/procedural.h"
 
 namespace {
 

@@ -9,9 +9,9 @@
 #include <numbers>
 #include <vector>
 
-#include "core/random.h"
-#include "landscape/poisson_disk.h"
-#include "landscape/sensor_field.h"
+#include "il/core/random.h"
+#include "il/landscape/poisson_disk.h"
+#include "il/landscape/sensor_field.h"
 
 namespace il::landscape {
 namespace {

@@ -12,9 +12,9 @@
 #include <cmath>
 #include <vector>
 
-#include "core/random.h"
-#include "drivers/skinned_driver.h"
-#include "drivers/skinned_mesh.h"
+#include "il/core/random.h"
+#include "il/drivers/skinned_driver.h"
+#include "il/drivers/skinned_mesh.h"
 
 using namespace il;
 using namespace il::drivers;

@@ -8,11 +8,11 @@
 
 #include <tbb/global_control.h>
 
-#include "core/error.h"
-#include "core/random.h"
-#include "sph/dfsph_pair_sums.h"
-#include "sph/neighbor_grid.h"
-#include "sph/solver.h"
+#include "il/core/error.h"
+#include "il/core/random.h"
+#include "il/sph/dfsph_pair_sums.h"
+#include "il/sph/neighbor_grid.h"
+#include "il/sph/solver.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-#include "landscape/saliency.h"
+#include "il/analysis/saliency.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,11 +9,11 @@
 #include <tbb/parallel_for.h>
 #include <nanoflann.hpp>
 
-#include "core/error.h"
-#include "core/mesh_io.h"
-#include "core/vtk.h"
+#include "il/core/error.h"
+#include "il/core/mesh_io.h"
+#include "il/core/vtk.h"
 
-namespace il::landscape {
+namespace il::analysis {
 namespace {
 
 /// The active cells of a capture, flattened in (field, cell) order: that order is the
@@ -22,7 +22,7 @@ struct CellCloud {
   std::vector<Vec3f> centre;
   std::vector<float> volume;
   std::vector<float> score;  // S_c
-  std::vector<std::array<float, kAttributeCount>> mapped;
+  std::vector<std::array<float, landscape::kAttributeCount>> mapped;
 
   // nanoflann dataset adaptor.
   std::size_t kdtree_get_point_count() const { return centre.size(); }
@@ -33,8 +33,10 @@ struct CellCloud {
   }
 };
 
-CellCloud flattenCells(const SensorField& field, std::span<const SensorCellData> fields,
-                       const EncoderSettings& encoder, const AttributeWeights& weights) {
+CellCloud flattenCells(const landscape::SensorField& field,
+                       std::span<const landscape::SensorCellData> fields,
+                       const landscape::EncoderSettings& encoder,
+                       const landscape::AttributeWeights& weights) {
   const int res = encoder.field_resolution;
   const auto& sensors = field.sensors();
   double weightSum = 0.0;
@@ -42,7 +44,7 @@ CellCloud flattenCells(const SensorField& field, std::span<const SensorCellData>
 
   CellCloud cloud;
   for (std::size_t f = 0; f < fields.size(); ++f) {
-    const SensorCellData& data = fields[f];
+    const landscape::SensorCellData& data = fields[f];
     if (data.sensor < 0 || static_cast<std::size_t>(data.sensor) >= sensors.size()) {
       throw DataError("saliency: field " + std::to_string(f) + " names sensor " +
                       std::to_string(data.sensor) + ", but there are " +
@@ -53,7 +55,7 @@ CellCloud flattenCells(const SensorField& field, std::span<const SensorCellData>
                       std::to_string(data.cells.size()) + " cells but " +
                       std::to_string(data.attributes.size()) + " attribute rows");
     }
-    const Sensor& sensor = sensors[data.sensor];
+    const landscape::Sensor& sensor = sensors[data.sensor];
     const Vec3f cellSize = sensor.extent() / static_cast<float>(res);
     const float volume = cellSize.prod();
     for (std::size_t k = 0; k < data.cells.size(); ++k) {
@@ -67,10 +69,11 @@ CellCloud flattenCells(const SensorField& field, std::span<const SensorCellData>
       cloud.centre.push_back(sensor.box.min() +
                              cellSize.cwiseProduct(Vec3f(i + 0.5f, j + 0.5f, l + 0.5f)));
       cloud.volume.push_back(volume);
-      std::array<float, kAttributeCount> m{};
+      std::array<float, landscape::kAttributeCount> m{};
       double s = 0.0;
-      for (int a = 0; a < kAttributeCount; ++a) {
-        m[a] = mapAttribute(static_cast<Attribute>(a), data.attributes[k][a], encoder);
+      for (int a = 0; a < landscape::kAttributeCount; ++a) {
+        m[a] = landscape::mapAttribute(static_cast<landscape::Attribute>(a), data.attributes[k][a],
+                                       encoder);
         s += weights.w[a] * m[a];
       }
       cloud.mapped.push_back(m);
@@ -82,10 +85,10 @@ CellCloud flattenCells(const SensorField& field, std::span<const SensorCellData>
 
 /// Mean size r of the sensors that hold a surface sample (the finest ones, about the
 /// Poisson distance c); the mean over all sensors when none does (fromSamples with none).
-double surfaceSensorSize(const SensorField& field) {
+double surfaceSensorSize(const landscape::SensorField& field) {
   double sum = 0.0, all = 0.0;
   std::size_t n = 0;
-  for (const Sensor& s : field.sensors()) {
+  for (const landscape::Sensor& s : field.sensors()) {
     all += s.size();
     if (s.samples > 0) {
       sum += s.size();
@@ -99,9 +102,10 @@ double surfaceSensorSize(const SensorField& field) {
 /// Shared evaluation; `neighbours(v, radius, out)` fills `out` with the indices of the
 /// cells with |x_c - v|^2 <= radius^2 (tested exactly like that), in increasing order.
 template <class Neighbours>
-SaliencyMap evaluate(const TriangleMesh& object, const SensorField& field,
-                     std::span<const SensorCellData> fields, const EncoderSettings& encoder,
-                     const SaliencySettings& settings, const Neighbours& makeNeighbours) {
+SaliencyMap evaluate(const TriangleMesh& object, const landscape::SensorField& field,
+                     std::span<const landscape::SensorCellData> fields,
+                     const landscape::EncoderSettings& encoder, const SaliencySettings& settings,
+                     const Neighbours& makeNeighbours) {
   settings.validate();
   encoder.validate();
   SaliencyMap map;
@@ -138,16 +142,16 @@ SaliencyMap evaluate(const TriangleMesh& object, const SensorField& field,
       neighbours(p, r, found);
       if (found.empty()) continue;
       double sum = 0.0;
-      std::array<double, kAttributeCount> attr{};
+      std::array<double, landscape::kAttributeCount> attr{};
       for (std::uint32_t c : found) {
         const double vol = cloud.volume[c];
         sum += vol * cloud.score[c];
-        for (int a = 0; a < kAttributeCount; ++a) attr[a] += vol * cloud.mapped[c][a];
+        for (int a = 0; a < landscape::kAttributeCount; ++a) attr[a] += vol * cloud.mapped[c][a];
       }
       const double ball = 4.0 / 3.0 * std::numbers::pi * static_cast<double>(r) * r * r;
       // A coarse cell can hold more volume than the ball; the mean is still at most 1.
       map.raw[v] = static_cast<float>(std::min(1.0, sum / ball));
-      for (int a = 0; a < kAttributeCount; ++a) {
+      for (int a = 0; a < landscape::kAttributeCount; ++a) {
         map.attributes[v][a] = static_cast<float>(std::min(1.0, attr[a] / ball));
       }
     }
@@ -205,8 +209,9 @@ void SaliencySettings::validate(const std::string& path) const {
   weights.validate(path + "/weights");
 }
 
-SaliencyMap computeSaliency(const TriangleMesh& object, const SensorField& field,
-                            std::span<const SensorCellData> fields, const EncoderSettings& encoder,
+SaliencyMap computeSaliency(const TriangleMesh& object, const landscape::SensorField& field,
+                            std::span<const landscape::SensorCellData> fields,
+                            const landscape::EncoderSettings& encoder,
                             const SaliencySettings& settings) {
   struct Search {
     std::unique_ptr<KdTree> tree;
@@ -230,9 +235,10 @@ SaliencyMap computeSaliency(const TriangleMesh& object, const SensorField& field
   });
 }
 
-SaliencyMap computeSaliencyBruteForce(const TriangleMesh& object, const SensorField& field,
-                                      std::span<const SensorCellData> fields,
-                                      const EncoderSettings& encoder,
+SaliencyMap computeSaliencyBruteForce(const TriangleMesh& object,
+                                      const landscape::SensorField& field,
+                                      std::span<const landscape::SensorCellData> fields,
+                                      const landscape::EncoderSettings& encoder,
                                       const SaliencySettings& settings) {
   return evaluate(object, field, fields, encoder, settings, [](const CellCloud& cloud) {
     return [&cloud](const Vec3f& p, float r, std::vector<std::uint32_t>& out) {
@@ -369,8 +375,9 @@ void writeSaliencyVtk(const std::filesystem::path& path, const SaliencyMap& map)
   std::vector<vtk::Field> fields;
   fields.push_back({"saliency", 1, map.saliency});
   fields.push_back({"raw", 1, map.raw});
-  for (int a = 0; a < kAttributeCount; ++a) {
-    vtk::Field f{"m_" + std::string(attributeName(static_cast<Attribute>(a))), 1, {}};
+  for (int a = 0; a < landscape::kAttributeCount; ++a) {
+    vtk::Field f{
+        "m_" + std::string(landscape::attributeName(static_cast<landscape::Attribute>(a))), 1, {}};
     f.values.reserve(map.attributes.size());
     for (const auto& row : map.attributes) f.values.push_back(row[a]);
     fields.push_back(std::move(f));
@@ -378,4 +385,4 @@ void writeSaliencyVtk(const std::filesystem::path& path, const SaliencyMap& map)
   vtk::writeMesh(path, map.mesh, fields);
 }
 
-}  // namespace il::landscape
+}  // namespace il::analysis

@@ -1,4 +1,4 @@
-#include "landscape/weight_fitting.h"
+#include "il/analysis/weight_fitting.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,12 +8,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/random.h"
-#include "landscape/retrieval.h"
+#include "il/analysis/retrieval.h"
+#include "il/core/atomic_file.h"
+#include "il/core/error.h"
+#include "il/core/random.h"
 
-namespace il::landscape {
+namespace il::analysis {
 namespace {
 
 /// mAP of `labels` over the submatrix of `rows`; 0 when nothing can be evaluated.
@@ -25,10 +25,10 @@ double splitMap(const DistanceMatrix& d, std::span<const std::string> labels,
   return std::isnan(r.map) ? 0.0 : r.map;
 }
 
-AttributeWeights normalised(AttributeWeights w) {
+landscape::AttributeWeights normalised(landscape::AttributeWeights w) {
   double sum = 0.0;
   for (double v : w.w) sum += v;
-  for (double& v : w.w) v *= kAttributeCount / sum;
+  for (double& v : w.w) v *= landscape::kAttributeCount / sum;
   return w;
 }
 
@@ -87,8 +87,9 @@ TrainTestSplit splitByClass(std::span<const std::string> labels, double trainFra
   return split;
 }
 
-WeightFitResult fitWeights(const std::array<DistanceMatrix, kAttributeCount>& perAttribute,
-                           std::span<const std::string> labels, const WeightFitOptions& options) {
+WeightFitResult fitWeights(
+    const std::array<DistanceMatrix, landscape::kAttributeCount>& perAttribute,
+    std::span<const std::string> labels, const WeightFitOptions& options) {
   options.validate();
   if (labels.size() != perAttribute[0].size()) {
     throw DataError("fit weights: " + std::to_string(labels.size()) + " labels for " +
@@ -108,33 +109,34 @@ WeightFitResult fitWeights(const std::array<DistanceMatrix, kAttributeCount>& pe
     }
   }
   // Distances over the training items only: the held-out items never influence the fit.
-  std::array<DistanceMatrix, kAttributeCount> train;
-  for (int a = 0; a < kAttributeCount; ++a) train[a] = perAttribute[a].subset(r.split.train);
+  std::array<DistanceMatrix, landscape::kAttributeCount> train;
+  for (int a = 0; a < landscape::kAttributeCount; ++a)
+    train[a] = perAttribute[a].subset(r.split.train);
   std::vector<std::string> trainLabels;
   for (std::size_t i : r.split.train) trainLabels.push_back(labels[i]);
   std::vector<std::size_t> all(r.split.train.size());
   std::iota(all.begin(), all.end(), 0);
-  auto trainMap = [&](const AttributeWeights& w) {
+  auto trainMap = [&](const landscape::AttributeWeights& w) {
     ++r.evaluations;
     return splitMap(combineAttributeMatrices(train, w), trainLabels, all);
   };
 
-  AttributeWeights current = options.initial;
+  landscape::AttributeWeights current = options.initial;
   double currentMap = trainMap(current);
   r.train_map_initial = currentMap;
   for (r.rounds = 1; r.rounds <= options.max_rounds; ++r.rounds) {
     bool changed = false;
-    for (int a = 0; a < kAttributeCount; ++a) {
+    for (int a = 0; a < landscape::kAttributeCount; ++a) {
       std::vector<double> candidates;
       if (current.w[a] == 0.0) {
         candidates = options.restart_values;
       } else {
         for (double f : options.factors) candidates.push_back(current.w[a] * f);
       }
-      AttributeWeights best = current;
+      landscape::AttributeWeights best = current;
       double bestMap = currentMap;
       for (double value : candidates) {
-        AttributeWeights w = current;
+        landscape::AttributeWeights w = current;
         w.w[a] = value;
         double sum = 0.0;
         for (double v : w.w) sum += v;
@@ -164,16 +166,16 @@ WeightFitResult fitWeights(const std::array<DistanceMatrix, kAttributeCount>& pe
   return r;
 }
 
-AttributeWeights parseWeightSpec(const std::string& text, const std::string& option,
-                                 AttributeWeights base) {
+landscape::AttributeWeights parseWeightSpec(const std::string& text, const std::string& option,
+                                            landscape::AttributeWeights base) {
   std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) {
     const auto eq = item.find('=');
     if (eq == std::string::npos) throw ConfigError(option + ": '" + item + "' is not name=value");
-    Attribute a;
+    landscape::Attribute a;
     try {
-      a = attributeFromName(item.substr(0, eq));
+      a = landscape::attributeFromName(item.substr(0, eq));
     } catch (const ConfigError& e) {
       throw ConfigError(option + ": " + e.what());
     }
@@ -190,13 +192,13 @@ AttributeWeights parseWeightSpec(const std::string& text, const std::string& opt
   return base;
 }
 
-void writeWeightsFile(const std::filesystem::path& path, const AttributeWeights& weights,
+void writeWeightsFile(const std::filesystem::path& path, const landscape::AttributeWeights& weights,
                       const WeightFitResult* fit) {
   nlohmann::ordered_json j;
   j["format"] = "il-attribute-weights";
   j["version"] = 1;
-  for (int a = 0; a < kAttributeCount; ++a) {
-    j["weights"][std::string(attributeName(Attribute(a)))] = weights.w[a];
+  for (int a = 0; a < landscape::kAttributeCount; ++a) {
+    j["weights"][std::string(landscape::attributeName(landscape::Attribute(a)))] = weights.w[a];
   }
   if (fit) {
     auto& f = j["fit"];
@@ -212,7 +214,7 @@ void writeWeightsFile(const std::filesystem::path& path, const AttributeWeights&
   writeTextAtomically(path, j.dump(2) + "\n");
 }
 
-AttributeWeights readWeightsFile(const std::filesystem::path& path) {
+landscape::AttributeWeights readWeightsFile(const std::filesystem::path& path) {
   const std::string file = path.string();
   nlohmann::json j;
   try {
@@ -235,17 +237,17 @@ AttributeWeights readWeightsFile(const std::filesystem::path& path) {
   if (!j.contains("weights") || !j["weights"].is_object()) {
     throw IoError(file + ": /weights must be an object");
   }
-  AttributeWeights w;
+  landscape::AttributeWeights w;
   const auto& jw = j["weights"];
   for (const auto& [key, value] : jw.items()) {
     try {
-      attributeFromName(key);
+      landscape::attributeFromName(key);
     } catch (const ConfigError& e) {
       throw IoError(file + ": /weights/" + key + ": " + e.what());
     }
   }
-  for (int a = 0; a < kAttributeCount; ++a) {
-    const std::string name(attributeName(Attribute(a)));
+  for (int a = 0; a < landscape::kAttributeCount; ++a) {
+    const std::string name(landscape::attributeName(landscape::Attribute(a)));
     if (!jw.contains(name)) throw IoError(file + ": /weights/" + name + " is required");
     if (!jw[name].is_number()) throw IoError(file + ": /weights/" + name + " must be a number");
     w.w[a] = jw[name].get<double>();
@@ -254,4 +256,4 @@ AttributeWeights readWeightsFile(const std::filesystem::path& path) {
   return w;
 }
 
-}  // namespace il::landscape
+}  // namespace il::analysis

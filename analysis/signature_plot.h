@@ -4,14 +4,14 @@
 
 #include <filesystem>
 
-#include "landscape/signature.h"
+#include "il/landscape/signature.h"
 
-namespace il::landscape {
+namespace il::analysis {
 
 /// @brief Writes a 3 x 2 grid of histogram panels (bars: full capture; lines: the time-span
 /// prefixes, light to dark), labelled with the attribute and the scene. Atomic.
 /// @throw DataError naming the file when the signature has no span, or a histogram that
 ///        does not hold settings.bins finite values >= 0; IoError when the file cannot be written.
-void writeSignatureSvg(const std::filesystem::path& path, const Signature& sig);
+void writeSignatureSvg(const std::filesystem::path& path, const landscape::Signature& sig);
 
-}  // namespace il::landscape
+}  // namespace il::analysis

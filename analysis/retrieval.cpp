@@ -1,4 +1,4 @@
-#include "landscape/retrieval.h"
+#include "il/analysis/retrieval.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,9 +9,9 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include "core/error.h"
+#include "il/core/error.h"
 
-namespace il::landscape {
+namespace il::analysis {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -182,4 +182,4 @@ double precisionAtRecall(std::span<const double> recallLevels, std::span<const d
   return precision.back();
 }
 
-}  // namespace il::landscape
+}  // namespace il::analysis

@@ -8,7 +8,7 @@
 #include <cstddef>
 #include <string>
 
-namespace il::landscape::detail {
+namespace il::analysis::detail {
 
 /// @brief `v` with `digits` decimals ("%.*f"): SVG coordinates need no more than 0.1 px.
 std::string svgFixed(double v, int digits = 1);
@@ -33,4 +33,4 @@ std::string svgFrame(int x, int y, int width, int height);
 /// document with "</svg>\n".
 std::string svgHeader(int width, int height, const std::string& title, int titleX);
 
-}  // namespace il::landscape::detail
+}  // namespace il::analysis::detail

@@ -37,12 +37,12 @@
 #include <string>
 #include <vector>
 
-#include "core/mesh.h"
-#include "landscape/encoder.h"
-#include "landscape/sensor_field.h"
-#include "landscape/signature.h"
+#include "il/core/mesh.h"
+#include "il/landscape/encoder.h"
+#include "il/landscape/sensor_field.h"
+#include "il/landscape/signature.h"
 
-namespace il::landscape {
+namespace il::analysis {
 
 /// Parameters of the saliency map (CLI: --radius, --weights, --edge).
 struct SaliencySettings {
@@ -59,7 +59,7 @@ struct SaliencySettings {
   /// Fraction of the salient vertices allowed to saturate at 1, in [0, 1); 0 = normalise
   /// by the maximum.
   double saturate_fraction = 0.0;
-  AttributeWeights weights;
+  landscape::AttributeWeights weights;
 
   /// @throw ConfigError naming `<path>/<field>` and the value.
   void validate(const std::string& path = "saliency") const;
@@ -72,7 +72,7 @@ struct SaliencyMap {
   std::vector<float> raw;       ///< per vertex, the unnormalised ball mean of S_c, in [0, 1]
   /// Per vertex, the ball mean of each mapped attribute m_a (Attribute order), in [0, 1]:
   /// the descriptor correspondence matches.
-  std::vector<std::array<float, kAttributeCount>> attributes;
+  std::vector<std::array<float, landscape::kAttributeCount>> attributes;
   double radius = 0.0;       ///< R used, world units
   double target_edge = 0.0;  ///< subdivision target used (<= 0: none)
   float normalizer = 0.f;    ///< raw value that maps to saliency 1 (0: nothing seen)
@@ -87,15 +87,17 @@ struct SaliencyMap {
 ///        that mapAttribute uses.
 /// @throw ConfigError on invalid settings; DataError when a field names a sensor or cell
 ///        that does not exist, or subdivision would exceed max_triangles.
-SaliencyMap computeSaliency(const TriangleMesh& object, const SensorField& field,
-                            std::span<const SensorCellData> fields, const EncoderSettings& encoder,
+SaliencyMap computeSaliency(const TriangleMesh& object, const landscape::SensorField& field,
+                            std::span<const landscape::SensorCellData> fields,
+                            const landscape::EncoderSettings& encoder,
                             const SaliencySettings& settings = {});
 
 /// @brief Reference of computeSaliency that scans every active cell for every vertex
 /// (O(V × C)); tests only. Same inputs give the same bits as computeSaliency.
-SaliencyMap computeSaliencyBruteForce(const TriangleMesh& object, const SensorField& field,
-                                      std::span<const SensorCellData> fields,
-                                      const EncoderSettings& encoder,
+SaliencyMap computeSaliencyBruteForce(const TriangleMesh& object,
+                                      const landscape::SensorField& field,
+                                      std::span<const landscape::SensorCellData> fields,
+                                      const landscape::EncoderSettings& encoder,
                                       const SaliencySettings& settings = {});
 
 /// @brief Midpoint subdivision until no edge is longer than `targetEdge`.
@@ -120,4 +122,4 @@ void writeSaliencyPly(const std::filesystem::path& path, const SaliencyMap& map)
 /// @throw IoError naming the file.
 void writeSaliencyVtk(const std::filesystem::path& path, const SaliencyMap& map);
 
-}  // namespace il::landscape
+}  // namespace il::analysis

@@ -21,17 +21,17 @@
 #include <string>
 #include <vector>
 
-#include "landscape/distance_matrix.h"
-#include "landscape/signature.h"
+#include "il/analysis/distance_matrix.h"
+#include "il/landscape/signature.h"
 
-namespace il::landscape {
+namespace il::analysis {
 
 /// Options of fitWeights.
 struct WeightFitOptions {
   /// Share of each class put in the training split, in (0, 1).
   double train_fraction = 0.5;
   std::uint64_t seed = 1;
-  AttributeWeights initial;
+  landscape::AttributeWeights initial;
   std::vector<double> factors{0.0, 0.25, 0.5, 2.0, 4.0};
   std::vector<double> restart_values{0.5, 1.0, 2.0};
   int max_rounds = 8;
@@ -56,8 +56,8 @@ TrainTestSplit splitByClass(std::span<const std::string> labels, double trainFra
 
 /// Result of fitWeights.
 struct WeightFitResult {
-  AttributeWeights weights;
-  AttributeWeights initial;
+  landscape::AttributeWeights weights;
+  landscape::AttributeWeights initial;
   TrainTestSplit split;
   double train_map_initial = 0.0, train_map = 0.0;
   /// mAP with queries and database both restricted to the held-out items.
@@ -69,25 +69,25 @@ struct WeightFitResult {
 /// @brief Learns weights on the training split of the per-attribute matrices.
 /// @throw ConfigError for bad options; DataError when the training split has no class with
 ///        two items (nothing to learn from) or labels and matrices differ in size.
-WeightFitResult fitWeights(const std::array<DistanceMatrix, kAttributeCount>& perAttribute,
-                           std::span<const std::string> labels,
-                           const WeightFitOptions& options = {});
+WeightFitResult fitWeights(
+    const std::array<DistanceMatrix, landscape::kAttributeCount>& perAttribute,
+    std::span<const std::string> labels, const WeightFitOptions& options = {});
 
 /// @brief Parses "dilatation=2,orientation=1.5" onto `base` (unnamed attributes keep
 /// theirs) and validates the result.
 /// @param option the option name for messages (e.g. "--weights").
 /// @throw ConfigError naming the option and the bad item.
-AttributeWeights parseWeightSpec(const std::string& text, const std::string& option,
-                                 AttributeWeights base = {});
+landscape::AttributeWeights parseWeightSpec(const std::string& text, const std::string& option,
+                                            landscape::AttributeWeights base = {});
 
 /// @brief Writes weights as JSON {"format": "il-attribute-weights", "version": 1,
 /// "weights": {name: value, ...}, "fit": {...}} atomically; `fit` may be null.
-void writeWeightsFile(const std::filesystem::path& path, const AttributeWeights& weights,
+void writeWeightsFile(const std::filesystem::path& path, const landscape::AttributeWeights& weights,
                       const WeightFitResult* fit = nullptr);
 
 /// @brief Reads a weights file: "weights" must name all six attributes; "fit" is ignored.
 /// @throw IoError naming the file and the JSON key that is missing, unknown or ill-typed;
 ///        ConfigError (naming the file) for an invalid weight.
-AttributeWeights readWeightsFile(const std::filesystem::path& path);
+landscape::AttributeWeights readWeightsFile(const std::filesystem::path& path);
 
-}  // namespace il::landscape
+}  // namespace il::analysis

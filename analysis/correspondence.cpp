@@ -1,4 +1,4 @@
-#include "landscape/correspondence.h"
+#include "il/analysis/correspondence.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,14 +8,14 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/mesh_io.h"
+#include "il/core/atomic_file.h"
+#include "il/core/error.h"
+#include "il/core/mesh_io.h"
 
-namespace il::landscape {
+namespace il::analysis {
 namespace {
 
-using Descriptor = std::array<double, kAttributeCount>;
+using Descriptor = std::array<double, landscape::kAttributeCount>;
 
 /// One object's vertices binned into the shared grid over its normalised frame.
 struct GridView {
@@ -75,7 +75,8 @@ GridView describe(const SaliencyMap& m, int g) {
   // Per-object, per-attribute normalisation of the descriptor (see the header).
   Descriptor maxima{};
   for (const auto& row : m.attributes) {
-    for (int a = 0; a < kAttributeCount; ++a) maxima[a] = std::max<double>(maxima[a], row[a]);
+    for (int a = 0; a < landscape::kAttributeCount; ++a)
+      maxima[a] = std::max<double>(maxima[a], row[a]);
   }
 
   const std::size_t cells = static_cast<std::size_t>(g) * g * g;
@@ -102,7 +103,7 @@ GridView describe(const SaliencyMap& m, int g) {
       const std::uint32_t v = view.ids[k];
       const double w = (plain ? 1.0 : view.vertexArea[v]) / total;
       view.saliency[c] += w * m.saliency[v];
-      for (int a = 0; a < kAttributeCount; ++a) {
+      for (int a = 0; a < landscape::kAttributeCount; ++a) {
         if (maxima[a] > 0.0) view.desc[c][a] += w * m.attributes[v][a] / maxima[a];
       }
     }
@@ -111,10 +112,10 @@ GridView describe(const SaliencyMap& m, int g) {
   return view;
 }
 
-double descriptorDifference(const Descriptor& p, const Descriptor& q, const AttributeWeights& w,
-                            double weightSum) {
+double descriptorDifference(const Descriptor& p, const Descriptor& q,
+                            const landscape::AttributeWeights& w, double weightSum) {
   double d = 0.0;
-  for (int a = 0; a < kAttributeCount; ++a) d += w.w[a] * std::abs(p[a] - q[a]);
+  for (int a = 0; a < landscape::kAttributeCount; ++a) d += w.w[a] * std::abs(p[a] - q[a]);
   return d / weightSum;
 }
 
@@ -348,4 +349,4 @@ void writeRegionCsv(const std::filesystem::path& path, const Correspondence& c) 
   writeTextAtomically(path, csv.str());
 }
 
-}  // namespace il::landscape
+}  // namespace il::analysis

@@ -1,18 +1,18 @@
-#include "landscape/signature_plot.h"
+#include "il/analysis/signature_plot.h"
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "landscape/svg_writer.h"
+#include "il/analysis/svg_writer.h"
+#include "il/core/atomic_file.h"
+#include "il/core/error.h"
 
-namespace il::landscape {
+namespace il::analysis {
 
 using detail::svgFixed;
 
-void writeSignatureSvg(const std::filesystem::path& path, const Signature& sig) {
+void writeSignatureSvg(const std::filesystem::path& path, const landscape::Signature& sig) {
   // The plot indexes every histogram by bin: a malformed signature must not read past one.
   const int bins = sig.settings.bins;
   bool wellFormed = bins >= 1 && !sig.spans.empty();
@@ -31,13 +31,13 @@ void writeSignatureSvg(const std::filesystem::path& path, const Signature& sig) 
   const int width = cols * (panelW + margin) + margin;
   const int height = 2 * (panelH + margin + 16) + margin + 24;
   std::ostringstream title;
-  title << sig.scene_name << " — " << fieldModeName(sig.settings.field_mode) << ", "
+  title << sig.scene_name << " — " << landscape::fieldModeName(sig.settings.field_mode) << ", "
         << sig.settings.field_resolution << "³ cells, " << sig.full().active_sensors << " of "
         << sig.stats.sensors << " sensors active, " << sig.full().samples << " samples";
   std::ostringstream svg;
   svg << detail::svgHeader(width, height, title.str(), margin);
   const std::size_t spans = sig.spans.size();
-  for (int a = 0; a < kAttributeCount; ++a) {
+  for (int a = 0; a < landscape::kAttributeCount; ++a) {
     const int x0 = margin + (a % cols) * (panelW + margin);
     const int y0 = 40 + (a / cols) * (panelH + margin + 16);
     double top = 1e-12;
@@ -48,7 +48,7 @@ void writeSignatureSvg(const std::filesystem::path& path, const Signature& sig) 
     const double gap = std::min(2.0, 0.2 * barW);  // so that many bins keep a positive width
     auto yOf = [&](double v) { return y0 + 16 + panelH * (1.0 - v / top); };
     svg << "<g class=\"panel\">\n<text x=\"" << x0 << "\" y=\"" << y0 + 10 << "\">"
-        << attributeName(Attribute(a)) << "</text>\n"
+        << landscape::attributeName(landscape::Attribute(a)) << "</text>\n"
         << detail::svgFrame(x0, y0 + 16, panelW, panelH) << "<g class=\"bars\">\n";
     for (int b = 0; b < bins; ++b) {
       const double v = sig.full().histograms[a][b];
@@ -78,4 +78,4 @@ void writeSignatureSvg(const std::filesystem::path& path, const Signature& sig) 
   writeTextAtomically(path, svg.str());
 }
 
-}  // namespace il::landscape
+}  // namespace il::analysis

@@ -10,9 +10,9 @@
 
 #include <Eigen/Core>
 
-#include "landscape/distance_matrix.h"
+#include "il/analysis/distance_matrix.h"
 
-namespace il::landscape {
+namespace il::analysis {
 
 /// Result of classicalMds.
 struct Embedding {
@@ -63,4 +63,4 @@ struct DistanceRatios {
 /// @throw DataError when labels.size() != d.size().
 DistanceRatios classDistanceRatios(const DistanceMatrix& d, std::span<const std::string> labels);
 
-}  // namespace il::landscape
+}  // namespace il::analysis

@@ -32,16 +32,16 @@
 #include <string>
 #include <vector>
 
-#include "landscape/saliency.h"
+#include "il/analysis/saliency.h"
 
-namespace il::landscape {
+namespace il::analysis {
 
 /// Parameters of correspond (CLI: --grid, --spatial-weight, --levels, --weights).
 struct CorrespondenceSettings {
   int grid_resolution = 8;       ///< G, cells per unit-cube edge, in [1, 64]
   double spatial_weight = 0.25;  ///< λ, cost of the whole cube diagonal, >= 0
   int saliency_levels = 4;       ///< saliency bands for regions, in [1, 64]
-  AttributeWeights weights;
+  landscape::AttributeWeights weights;
 
   /// @throw ConfigError naming `<path>/<field>` and the value.
   void validate(const std::string& path = "correspondence") const;
@@ -91,4 +91,4 @@ void writeRegionPly(const std::filesystem::path& path, const TriangleMesh& mesh,
 /// @throw IoError naming the file.
 void writeRegionCsv(const std::filesystem::path& path, const Correspondence& c);
 
-}  // namespace il::landscape
+}  // namespace il::analysis

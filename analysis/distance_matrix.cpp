@@ -1,4 +1,4 @@
-#include "landscape/distance_matrix.h"
+#include "il/analysis/distance_matrix.h"
 
 #include <cmath>
 #include <sstream>
@@ -6,9 +6,9 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include "core/error.h"
+#include "il/core/error.h"
 
-namespace il::landscape {
+namespace il::analysis {
 namespace {
 
 std::string itemName(std::span<const std::string> names, std::size_t i) {
@@ -16,7 +16,7 @@ std::string itemName(std::span<const std::string> names, std::size_t i) {
   return "item " + std::to_string(i);
 }
 
-int checkedSpan(std::span<const Signature> signatures, int span) {
+int checkedSpan(std::span<const landscape::Signature> signatures, int span) {
   if (signatures.empty()) return span;
   const int spans = static_cast<int>(signatures.front().spans.size());
   if (spans == 0) throw ConfigError("signatures hold no spans");
@@ -76,18 +76,19 @@ DistanceMatrix pairwiseDistances(std::size_t n,
   return m;
 }
 
-void checkAllComparable(std::span<const Signature> signatures, std::span<const std::string> names) {
+void checkAllComparable(std::span<const landscape::Signature> signatures,
+                        std::span<const std::string> names) {
   for (std::size_t i = 1; i < signatures.size(); ++i) {
     try {
-      checkComparable(signatures[0], signatures[i]);
+      landscape::checkComparable(signatures[0], signatures[i]);
     } catch (const IncompatibleError& e) {
       throw IncompatibleError(itemName(names, i) + " vs " + itemName(names, 0) + ": " + e.what());
     }
   }
 }
 
-DistanceMatrix signatureDistanceMatrix(std::span<const Signature> signatures,
-                                       const AttributeWeights& weights, int span,
+DistanceMatrix signatureDistanceMatrix(std::span<const landscape::Signature> signatures,
+                                       const landscape::AttributeWeights& weights, int span,
                                        std::span<const std::string> names) {
   checkAllComparable(signatures, names);
   weights.validate();
@@ -95,33 +96,34 @@ DistanceMatrix signatureDistanceMatrix(std::span<const Signature> signatures,
   // landscape::distance checks comparability per call; done once above, so the loop
   // repeats only its arithmetic (same order: bit-identical results).
   return pairwiseDistances(signatures.size(), [&](std::size_t i, std::size_t j) {
-    const SpanHistograms& a = signatures[i].spans[k];
-    const SpanHistograms& b = signatures[j].spans[k];
+    const landscape::SpanHistograms& a = signatures[i].spans[k];
+    const landscape::SpanHistograms& b = signatures[j].spans[k];
     double sum = 0.0;
-    for (int t = 0; t < kAttributeCount; ++t) {
-      sum += weights.w[t] * bhattacharyyaDistance(a.histograms[t], b.histograms[t]);
+    for (int t = 0; t < landscape::kAttributeCount; ++t) {
+      sum += weights.w[t] * landscape::bhattacharyyaDistance(a.histograms[t], b.histograms[t]);
     }
-    return sum / kAttributeCount;
+    return sum / landscape::kAttributeCount;
   });
 }
 
-std::array<DistanceMatrix, kAttributeCount> attributeDistanceMatrices(
-    std::span<const Signature> signatures, int span, std::span<const std::string> names) {
+std::array<DistanceMatrix, landscape::kAttributeCount> attributeDistanceMatrices(
+    std::span<const landscape::Signature> signatures, int span,
+    std::span<const std::string> names) {
   checkAllComparable(signatures, names);
   const int k = checkedSpan(signatures, span);
-  std::array<DistanceMatrix, kAttributeCount> out;
-  for (int t = 0; t < kAttributeCount; ++t) {
+  std::array<DistanceMatrix, landscape::kAttributeCount> out;
+  for (int t = 0; t < landscape::kAttributeCount; ++t) {
     out[t] = pairwiseDistances(signatures.size(), [&](std::size_t i, std::size_t j) {
-      return bhattacharyyaDistance(signatures[i].spans[k].histograms[t],
-                                   signatures[j].spans[k].histograms[t]);
+      return landscape::bhattacharyyaDistance(signatures[i].spans[k].histograms[t],
+                                              signatures[j].spans[k].histograms[t]);
     });
   }
   return out;
 }
 
 DistanceMatrix combineAttributeMatrices(
-    const std::array<DistanceMatrix, kAttributeCount>& perAttribute,
-    const AttributeWeights& weights) {
+    const std::array<DistanceMatrix, landscape::kAttributeCount>& perAttribute,
+    const landscape::AttributeWeights& weights) {
   weights.validate();
   const std::size_t n = perAttribute[0].size();
   for (const auto& m : perAttribute) {
@@ -129,13 +131,14 @@ DistanceMatrix combineAttributeMatrices(
   }
   return pairwiseDistances(n, [&](std::size_t i, std::size_t j) {
     double sum = 0.0;
-    for (int t = 0; t < kAttributeCount; ++t) sum += weights.w[t] * perAttribute[t](i, j);
-    return sum / kAttributeCount;
+    for (int t = 0; t < landscape::kAttributeCount; ++t)
+      sum += weights.w[t] * perAttribute[t](i, j);
+    return sum / landscape::kAttributeCount;
   });
 }
 
-std::vector<DistanceMatrix> spanDistanceMatrices(std::span<const Signature> signatures,
-                                                 const AttributeWeights& weights,
+std::vector<DistanceMatrix> spanDistanceMatrices(std::span<const landscape::Signature> signatures,
+                                                 const landscape::AttributeWeights& weights,
                                                  std::span<const std::string> names) {
   checkAllComparable(signatures, names);
   std::vector<DistanceMatrix> out;
@@ -147,4 +150,4 @@ std::vector<DistanceMatrix> spanDistanceMatrices(std::span<const Signature> sign
   return out;
 }
 
-}  // namespace il::landscape
+}  // namespace il::analysis

@@ -18,9 +18,9 @@
 #include <string_view>
 #include <vector>
 
-#include "core/mesh.h"
+#include "il/core/mesh.h"
 
-namespace il::landscape {
+namespace il::analysis {
 
 /// Scale each distance is divided by.
 enum class D2Normalization {
@@ -73,4 +73,4 @@ std::string shapeDistributionToJson(const ShapeDistribution& d2, const std::stri
 ShapeDistribution shapeDistributionFromJson(const std::string& text, const std::string& source,
                                             std::string* sourceHash = nullptr);
 
-}  // namespace il::landscape
+}  // namespace il::analysis

@@ -1,4 +1,4 @@
-#include "landscape/embedding.h"
+#include "il/analysis/embedding.h"
 
 #include <cmath>
 #include <limits>
@@ -6,9 +6,9 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "core/error.h"
+#include "il/core/error.h"
 
-namespace il::landscape {
+namespace il::analysis {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -125,4 +125,4 @@ DistanceRatios classDistanceRatios(const DistanceMatrix& d, std::span<const std:
   return out;
 }
 
-}  // namespace il::landscape
+}  // namespace il::analysis

@@ -12,14 +12,14 @@
 #include <string>
 #include <vector>
 
-#include "landscape/retrieval.h"
-#include "landscape/signature.h"
+#include "il/analysis/retrieval.h"
+#include "il/landscape/signature.h"
 
-namespace il::landscape {
+namespace il::analysis {
 
 /// Options of predictInteraction / evaluatePrediction.
 struct PredictionOptions {
-  AttributeWeights weights;
+  landscape::AttributeWeights weights;
   /// References that vote on the label (majority; ties go to the label whose voters are
   /// closer in total, then to the smaller label).
   int neighbours = 1;
@@ -39,7 +39,8 @@ struct Prediction {
 /// @throw IncompatibleError when the query and a reference are not comparable;
 ///        ConfigError for spans out of range or bad options; DataError when there are no
 ///        references or labels and references differ in count.
-Prediction predictInteraction(const Signature& query, std::span<const Signature> references,
+Prediction predictInteraction(const landscape::Signature& query,
+                              std::span<const landscape::Signature> references,
                               std::span<const std::string> labels, int spans,
                               const PredictionOptions& options = {});
 
@@ -55,14 +56,13 @@ struct SpanPredictionResult {
 /// are the references; prefix k is compared with prefix k. Reports precision-recall and
 /// mAP per k (as retrieval: see retrieval.h) and nearest-neighbour accuracy.
 /// @throw as predictInteraction, plus IncompatibleError naming items by `names`.
-std::vector<SpanPredictionResult> evaluatePrediction(std::span<const Signature> signatures,
-                                                     std::span<const std::string> labels,
-                                                     const PredictionOptions& options = {},
-                                                     std::span<const std::string> names = {});
+std::vector<SpanPredictionResult> evaluatePrediction(
+    std::span<const landscape::Signature> signatures, std::span<const std::string> labels,
+    const PredictionOptions& options = {}, std::span<const std::string> names = {});
 
 /// @brief Majority vote of the `count` nearest items of row `query` (excluding itself)
 /// by `distances`, with the tie rule of PredictionOptions::neighbours.
 Prediction voteLabel(std::span<const double> distances, std::span<const std::string> labels,
                      std::size_t count, std::size_t exclude = static_cast<std::size_t>(-1));
 
-}  // namespace il::landscape
+}  // namespace il::analysis

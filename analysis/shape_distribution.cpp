@@ -1,4 +1,4 @@
-#include "landscape/shape_distribution.h"
+#include "il/analysis/shape_distribution.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,11 +7,11 @@
 #include <tbb/parallel_for.h>
 #include <nlohmann/json.hpp>
 
-#include "core/error.h"
-#include "core/random.h"
-#include "core/surface_sampling.h"
+#include "il/core/error.h"
+#include "il/core/random.h"
+#include "il/core/surface_sampling.h"
 
-namespace il::landscape {
+namespace il::analysis {
 namespace {
 
 constexpr std::uint64_t kChunk = 1u << 14;  // pairs per RNG stream: fixes the result
@@ -187,4 +187,4 @@ ShapeDistribution shapeDistributionFromJson(const std::string& text, const std::
   }
 }
 
-}  // namespace il::landscape
+}  // namespace il::analysis

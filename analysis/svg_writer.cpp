@@ -1,11 +1,11 @@
-#include "landscape/svg_writer.h"
+#include "il/analysis/svg_writer.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 
-namespace il::landscape::detail {
+namespace il::analysis::detail {
 
 std::string svgFixed(double v, int digits) {
   char buf[32];
@@ -71,4 +71,4 @@ std::string svgHeader(int width, int height, const std::string& title, int title
   return svg.str();
 }
 
-}  // namespace il::landscape::detail
+}  // namespace il::analysis::detail

@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "landscape/signature.h"
+#include "il/landscape/signature.h"
 
-namespace il::landscape {
+namespace il::analysis {
 
 /// @brief A dense symmetric n x n matrix of distances, row-major, zero diagonal.
 class DistanceMatrix {
@@ -50,34 +50,35 @@ DistanceMatrix pairwiseDistances(std::size_t n,
 /// @brief Checks that all signatures can be compared with each other.
 /// @param names item names for the message (may be empty: indices are named then).
 /// @throw IncompatibleError naming the first item that differs from item 0, and the setting.
-void checkAllComparable(std::span<const Signature> signatures,
+void checkAllComparable(std::span<const landscape::Signature> signatures,
                         std::span<const std::string> names = {});
 
 /// @brief The landscape::distance of every pair of signatures.
 /// @param span time-span prefix index (0-based), or -1 for the full capture.
 /// @throw IncompatibleError (see checkAllComparable); ConfigError for a bad span or weights.
-DistanceMatrix signatureDistanceMatrix(std::span<const Signature> signatures,
-                                       const AttributeWeights& weights = {}, int span = -1,
-                                       std::span<const std::string> names = {});
+DistanceMatrix signatureDistanceMatrix(std::span<const landscape::Signature> signatures,
+                                       const landscape::AttributeWeights& weights = {},
+                                       int span = -1, std::span<const std::string> names = {});
 
 /// @brief One matrix per attribute a of the plain Bhattacharyya distances D_B(h_a, k_a).
 ///
 /// The signature distance is linear in the weights, so weight fitting computes these once
 /// and recombines them (combineAttributeMatrices) instead of re-reading histograms.
 /// @throw as signatureDistanceMatrix.
-std::array<DistanceMatrix, kAttributeCount> attributeDistanceMatrices(
-    std::span<const Signature> signatures, int span = -1, std::span<const std::string> names = {});
+std::array<DistanceMatrix, landscape::kAttributeCount> attributeDistanceMatrices(
+    std::span<const landscape::Signature> signatures, int span = -1,
+    std::span<const std::string> names = {});
 
 /// @brief Σ_a w_a D_a / |A|, evaluated in the same order as landscape::distance, so that the
 /// result is bit-identical to signatureDistanceMatrix with the same weights.
 /// @throw ConfigError for invalid weights; DataError when the matrices differ in size.
 DistanceMatrix combineAttributeMatrices(
-    const std::array<DistanceMatrix, kAttributeCount>& perAttribute,
-    const AttributeWeights& weights);
+    const std::array<DistanceMatrix, landscape::kAttributeCount>& perAttribute,
+    const landscape::AttributeWeights& weights);
 
 /// @brief One distance matrix per time-span prefix k = 0..spans-1 (prediction).
-std::vector<DistanceMatrix> spanDistanceMatrices(std::span<const Signature> signatures,
-                                                 const AttributeWeights& weights = {},
+std::vector<DistanceMatrix> spanDistanceMatrices(std::span<const landscape::Signature> signatures,
+                                                 const landscape::AttributeWeights& weights = {},
                                                  std::span<const std::string> names = {});
 
-}  // namespace il::landscape
+}  // namespace il::analysis

@@ -22,9 +22,9 @@
 #include <string>
 #include <vector>
 
-#include "landscape/distance_matrix.h"
+#include "il/analysis/distance_matrix.h"
 
-namespace il::landscape {
+namespace il::analysis {
 
 /// Options of evaluateRetrieval.
 struct RetrievalOptions {
@@ -89,4 +89,4 @@ std::vector<Neighbour> nearestNeighbours(std::span<const double> distances, std:
 double precisionAtRecall(std::span<const double> recallLevels, std::span<const double> precision,
                          double recall);
 
-}  // namespace il::landscape
+}  // namespace il::analysis

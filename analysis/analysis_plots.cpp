@@ -1,4 +1,4 @@
-#include "landscape/analysis_plots.h"
+#include "il/analysis/analysis_plots.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,11 +6,11 @@
 #include <numeric>
 #include <sstream>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "landscape/svg_writer.h"
+#include "il/analysis/svg_writer.h"
+#include "il/core/atomic_file.h"
+#include "il/core/error.h"
 
-namespace il::landscape {
+namespace il::analysis {
 
 using detail::svgEscaped;
 using detail::svgFixed;
@@ -244,4 +244,4 @@ void writeDistanceMatrixSvg(const std::filesystem::path& path, const DistanceMat
   writeTextAtomically(path, svg.str());
 }
 
-}  // namespace il::landscape
+}  // namespace il::analysis

@@ -1,12 +1,12 @@
-#include "landscape/prediction.h"
+#include "il/analysis/prediction.h"
 
 #include <cmath>
 #include <map>
 
-#include "core/error.h"
-#include "landscape/distance_matrix.h"
+#include "il/analysis/distance_matrix.h"
+#include "il/core/error.h"
 
-namespace il::landscape {
+namespace il::analysis {
 
 void PredictionOptions::validate(const std::string& path) const {
   weights.validate(path + "/weights");
@@ -49,7 +49,8 @@ Prediction voteLabel(std::span<const double> distances, std::span<const std::str
   return p;
 }
 
-Prediction predictInteraction(const Signature& query, std::span<const Signature> references,
+Prediction predictInteraction(const landscape::Signature& query,
+                              std::span<const landscape::Signature> references,
                               std::span<const std::string> labels, int spans,
                               const PredictionOptions& options) {
   options.validate();
@@ -70,10 +71,9 @@ Prediction predictInteraction(const Signature& query, std::span<const Signature>
   return voteLabel(d, labels, static_cast<std::size_t>(options.neighbours));
 }
 
-std::vector<SpanPredictionResult> evaluatePrediction(std::span<const Signature> signatures,
-                                                     std::span<const std::string> labels,
-                                                     const PredictionOptions& options,
-                                                     std::span<const std::string> names) {
+std::vector<SpanPredictionResult> evaluatePrediction(
+    std::span<const landscape::Signature> signatures, std::span<const std::string> labels,
+    const PredictionOptions& options, std::span<const std::string> names) {
   options.validate();
   if (labels.size() != signatures.size()) {
     throw DataError("prediction: " + std::to_string(labels.size()) + " labels for " +
@@ -105,4 +105,4 @@ std::vector<SpanPredictionResult> evaluatePrediction(std::span<const Signature> 
   return out;
 }
 
-}  // namespace il::landscape
+}  // namespace il::analysis

@@ -11,9 +11,9 @@
 
 #include <Eigen/Core>
 
-#include "landscape/distance_matrix.h"
+#include "il/analysis/distance_matrix.h"
 
-namespace il::landscape {
+namespace il::analysis {
 
 /// One curve of a precision-recall plot.
 struct PrCurve {
@@ -47,4 +47,4 @@ void writeDistanceMatrixSvg(const std::filesystem::path& path, const DistanceMat
 /// Indices 0..n-1 stably sorted by label (the heat map's order).
 std::vector<std::size_t> orderByLabel(std::span<const std::string> labels);
 
-}  // namespace il::landscape
+}  // namespace il::analysis

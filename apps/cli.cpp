@@ -1,0 +1,46 @@
+#include "il/apps/cli.h"
+
+#include <iostream>
+#include <memory>
+
+#include <tbb/global_control.h>
+#include <CLI/CLI.hpp>
+
+#include "il/apps/command.h"
+#include "il/core/error.h"
+
+namespace il::apps {
+
+int runCli(int argc, char** argv, const scenes::DriverRegistry& drivers) {
+  CLI::App app{
+      "Interaction landscapes: capture, encode and compare object interactions "
+      "(Pirk et al., ACM TOG 2017)."};
+  app.require_subcommand(1);
+  CommonOptions common;
+  common.drivers = drivers;
+  CommandSet commands(app, common);
+  registerRunCommands(commands);
+  registerDatasetCommands(commands);
+  registerAnalysisCommands(commands);
+  registerSaliencyCommands(commands);
+
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    std::unique_ptr<tbb::global_control> threadLimit;
+    if (common.threads) {
+      threadLimit = std::make_unique<tbb::global_control>(
+          tbb::global_control::max_allowed_parallelism, *common.threads);
+    }
+    commands.runChosen();
+  } catch (const Error& e) {
+    std::cerr << "landscape: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "landscape: internal error: " << e.what() << "\n";
+    return 3;
+  }
+  return 0;
+}
+
+}  // namespace il::apps

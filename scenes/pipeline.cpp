@@ -1,0 +1,131 @@
+#include "il/scenes/pipeline.h"
+
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include "il/core/error.h"
+#include "il/core/hash.h"
+#include "il/core/random.h"
+
+namespace il::scenes {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+template <typename T>
+void hashValue(Hasher& h, const T& value) {
+  h.update(&value, sizeof(value));
+}
+
+}  // namespace
+
+landscape::InteractionSpace InteractionSpaceSpec::resolve(const TriangleMesh& object,
+                                                          const std::string& path) const {
+  if (min.has_value() != max.has_value()) {
+    throw ConfigError(path + ": min and max must be given together");
+  }
+  landscape::InteractionSpace space;
+  if (min) {
+    space.box = Aabb(Vec3f(float((*min)[0]), float((*min)[1]), float((*min)[2])),
+                     Vec3f(float((*max)[0]), float((*max)[1]), float((*max)[2])));
+  } else {
+    if (!std::isfinite(margin) || margin < 0.0) {
+      throw ConfigError(path + "/margin must be finite and >= 0, got " + std::to_string(margin));
+    }
+    space = landscape::InteractionSpace::around(object.bounds(), static_cast<float>(margin));
+  }
+  space.validate(path);
+  return space;
+}
+
+void LandscapeSettings::validate() const {
+  sensors.validate("/landscape/sensors");
+  capture.validate("/capture");
+  encoder.validate("/landscape/encoder");
+}
+
+std::string pipelineHash(const TriangleMesh& object, const LandscapeSettings& settings,
+                         const drivers::MotionDriver& driver) {
+  Hasher h;
+  h.update("il-pipeline-1");
+  const auto& v = object.vertices;
+  const auto& t = object.triangles;
+  h.update(v.data(), v.size() * sizeof(v[0]));
+  h.update(t.data(), t.size() * sizeof(t[0]));
+  const InteractionSpaceSpec& space = settings.interaction_space;
+  hashValue(h, space.margin);
+  if (space.min) hashValue(h, *space.min);
+  if (space.max) hashValue(h, *space.max);
+  hashValue(h, settings.sensors.sample_distance);
+  hashValue(h, settings.sensors.max_depth);
+  hashValue(h, settings.sensors.darts_per_sample);
+  hashValue(h, settings.capture.dt_seconds);
+  hashValue(h, settings.capture.duration_seconds);
+  hashValue(h, settings.encoder.field_resolution);
+  hashValue(h, settings.encoder.field_mode);
+  hashValue(h, settings.encoder.bins);
+  hashValue(h, settings.encoder.time_spans);
+  hashValue(h, settings.encoder.scales);
+  h.update(driver.kind());
+  return h.hex();
+}
+
+void capture(drivers::MotionDriver& driver, landscape::Recorder& recorder,
+             const ProgressFn& progress) {
+  const landscape::CaptureSettings& settings = recorder.capture();
+  // Frame k is at k * dt exactly (no accumulated rounding); the drivers advance by the
+  // difference, which is dt up to rounding.
+  const auto frames =
+      static_cast<std::size_t>(std::floor(settings.duration_seconds / settings.dt_seconds + 1e-9));
+  recorder.record(0.0, driver.particles());
+  for (std::size_t k = 1; k <= frames && !driver.finished(); ++k) {
+    const double t = static_cast<double>(k) * settings.dt_seconds;
+    driver.advance(t - driver.timeSeconds());
+    recorder.record(t, driver.particles());
+    report(progress, "capture", static_cast<double>(k) / static_cast<double>(frames));
+  }
+  report(progress, "capture", 1.0);  // also when the driver finished early
+}
+
+PipelineResult runPipeline(const TriangleMesh& object, const LandscapeSettings& settings,
+                           drivers::MotionDriver& driver, landscape::SignatureIdentity identity,
+                           const PipelineOptions& options) {
+  settings.validate();
+  identity.validate();
+  if (driver.timeSeconds() != 0.0) {
+    throw ConfigError("runPipeline: the " + driver.kind() + " driver is at t = " +
+                      std::to_string(driver.timeSeconds()) + " s; a capture starts at t = 0");
+  }
+  if (identity.scene_hash.empty()) identity.scene_hash = pipelineHash(object, settings, driver);
+  PipelineResult result;
+
+  auto start = Clock::now();
+  report(options.progress, "sensors", 0.0);
+  const landscape::InteractionSpace space = settings.interaction_space.resolve(object);
+  // Stream 1 of the run seed: drivers use streams 100 + driver index (scenes::runScene).
+  result.sensor_field = std::make_shared<const landscape::SensorField>(
+      landscape::SensorField::build(object, space, settings.sensors, Rng::mix(identity.seed, 1)));
+  const SurfaceQuery surface(object);
+  report(options.progress, "sensors", 1.0);
+  result.timings.sensors = secondsSince(start);
+
+  start = Clock::now();
+  result.recorder = std::make_unique<landscape::Recorder>(*result.sensor_field, settings.capture);
+  capture(driver, *result.recorder, options.progress);
+  result.timings.capture = secondsSince(start);
+
+  start = Clock::now();
+  landscape::EncodeResult encoded = landscape::encode(
+      *result.recorder, surface, settings.encoder, identity, options.keep_fields, options.progress);
+  result.signature = std::move(encoded.signature);
+  result.fields = std::move(encoded.fields);
+  result.timings.encode = secondsSince(start);
+  return result;
+}
+
+}  // namespace il::scenes
