@@ -1,0 +1,1 @@
+# The Python module interaction_landscapes (pybind11): filled in by the Python work.
