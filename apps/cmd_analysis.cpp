@@ -3,14 +3,10 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "il/analysis/analysis_plots.h"
 #include "il/analysis/distance_matrix.h"
@@ -25,75 +21,14 @@
 #include "il/core/hash.h"
 #include "il/core/mesh_io.h"
 #include "il/landscape/signature_io.h"
+#include "il/scenes/dataset_folder.h"
 
 namespace il::apps {
 namespace {
 
 namespace fs = std::filesystem;
 using analysis::DistanceMatrix;
-
-/// The done items of a dataset, in index order.
-struct Dataset {
-  fs::path dir;
-  std::vector<std::string> items, labels;
-  std::vector<fs::path> signatures, meshes;
-  std::size_t failed = 0;
-};
-
-/// Reads DS/index.jsonl. Keys the analysis does not use are ignored, so the index may grow
-/// new keys without breaking these commands.
-Dataset readDataset(const fs::path& dir) {
-  Dataset ds;
-  ds.dir = dir;
-  const fs::path indexPath = dir / "index.jsonl";
-  std::ifstream in(indexPath);
-  if (!in) throw IoError(indexPath.string() + ": cannot open (is " + dir.string() + " a dataset?)");
-  std::map<std::string, std::size_t> seen;
-  std::string line;
-  for (std::size_t number = 1; std::getline(in, line); ++number) {
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const std::string where = indexPath.string() + ":" + std::to_string(number);
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(line);
-    } catch (const nlohmann::json::exception& e) {  // also number overflow
-      throw IoError(where + ": not valid JSON (" + e.what() + ")");
-    }
-    if (!j.is_object()) throw IoError(where + ": must be a JSON object");
-    auto text = [&](const char* key) {
-      if (!j.contains(key)) throw IoError(where + ": /" + key + " is required");
-      if (!j[key].is_string()) throw IoError(where + ": /" + key + " must be a string");
-      return j[key].get<std::string>();
-    };
-    const std::string status = text("status");
-    const std::string item = text("item");
-    if (status == "failed") {
-      ++ds.failed;
-      continue;
-    }
-    if (status != "done") {
-      throw IoError(where + ": /status must be \"done\" or \"failed\", got \"" + status + "\"");
-    }
-    if (item.empty()) throw IoError(where + ": /item must not be empty");
-    if (auto [it, fresh] = seen.emplace(item, number); !fresh) {
-      throw IoError(where + ": /item \"" + item + "\" repeats line " + std::to_string(it->second));
-    }
-    ds.items.push_back(item);
-    ds.labels.push_back(text("label"));
-    ds.signatures.push_back(dir / text("signature"));
-    const std::string mesh = j.contains("mesh") ? text("mesh") : std::string();
-    ds.meshes.push_back(mesh.empty() ? fs::path() : dir / mesh);
-  }
-  if (ds.items.empty()) throw DataError(indexPath.string() + ": no item has status \"done\"");
-  return ds;
-}
-
-std::vector<landscape::Signature> readSignatures(const Dataset& ds) {
-  std::vector<landscape::Signature> sigs;
-  sigs.reserve(ds.items.size());
-  for (const auto& p : ds.signatures) sigs.push_back(landscape::readSignature(p));
-  return sigs;
-}
+using scenes::DatasetFolder;
 
 analysis::D2Options d2Options(const CommonOptions& common) {
   analysis::D2Options o;
@@ -103,7 +38,7 @@ analysis::D2Options d2Options(const CommonOptions& common) {
 
 /// D2 of each item's object.ply, cached in OUT/d2_cache/<item>.d2.json; a cache entry is
 /// reused only when the mesh bytes (hash) and every D2 option match.
-std::vector<analysis::ShapeDistribution> readD2(const Dataset& ds, const fs::path& out,
+std::vector<analysis::ShapeDistribution> readD2(const DatasetFolder& ds, const fs::path& out,
                                                 const analysis::D2Options& options) {
   std::vector<analysis::ShapeDistribution> d2;
   for (std::size_t i = 0; i < ds.items.size(); ++i) {
@@ -181,7 +116,7 @@ bool useD2(const AnalysisArgs& a) {
 }
 
 /// The distance matrix of the chosen descriptor over the dataset's items.
-DistanceMatrix datasetDistances(const Dataset& ds, const AnalysisArgs& a,
+DistanceMatrix datasetDistances(const DatasetFolder& ds, const AnalysisArgs& a,
                                 const CommonOptions& common) {
   if (useD2(a)) {
     const auto d2 = readD2(ds, outputDir(a), d2Options(common));
@@ -189,11 +124,11 @@ DistanceMatrix datasetDistances(const Dataset& ds, const AnalysisArgs& a,
       return analysis::d2Distance(d2[i], d2[j]);
     });
   }
-  const auto sigs = readSignatures(ds);
+  const auto sigs = scenes::readDatasetSignatures(ds);
   return analysis::signatureDistanceMatrix(sigs, resolveWeights(a), -1, ds.items);
 }
 
-void printQuery(const Dataset& ds, const AnalysisArgs& a, const CommonOptions& common) {
+void printQuery(const DatasetFolder& ds, const AnalysisArgs& a, const CommonOptions& common) {
   const auto found = std::find(ds.items.begin(), ds.items.end(), a.query);
   const std::size_t self =
       found == ds.items.end() ? static_cast<std::size_t>(-1) : found - ds.items.begin();
@@ -209,7 +144,7 @@ void printQuery(const Dataset& ds, const AnalysisArgs& a, const CommonOptions& c
                        : analysis::computeD2(loadMesh(a.query), d2Options(common));
     for (std::size_t j = 0; j < d.size(); ++j) d[j] = analysis::d2Distance(q, d2[j]);
   } else {
-    const auto sigs = readSignatures(ds);
+    const auto sigs = scenes::readDatasetSignatures(ds);
     const auto w = resolveWeights(a);
     const auto q =
         self != static_cast<std::size_t>(-1) ? sigs[self] : landscape::readSignature(a.query);
@@ -230,9 +165,9 @@ void printQuery(const Dataset& ds, const AnalysisArgs& a, const CommonOptions& c
   }
 }
 
-void fitWeights(const Dataset& ds, const AnalysisArgs& a, const CommonOptions& common) {
+void fitWeights(const DatasetFolder& ds, const AnalysisArgs& a, const CommonOptions& common) {
   if (useD2(a)) throw ConfigError("--fit-weights applies to signatures, not to --descriptor d2");
-  const auto sigs = readSignatures(ds);
+  const auto sigs = scenes::readDatasetSignatures(ds);
   analysis::WeightFitOptions o;
   o.train_fraction = a.train_fraction;
   o.seed = common.seed.value_or(1);
@@ -266,7 +201,7 @@ std::vector<analysis::PrCurve> prCurves(const analysis::RetrievalEvaluation& r) 
 
 void retrieve(const AnalysisArgs& a, const CommonOptions& common) {
   if (!a.query.empty() && a.fit) throw ConfigError("--query and --fit-weights exclude each other");
-  const Dataset ds = readDataset(a.dataset);
+  const DatasetFolder ds = scenes::readDatasetFolder(a.dataset);
   if (!a.query.empty()) return printQuery(ds, a, common);
   if (a.fit) return fitWeights(ds, a, common);
   const fs::path out = outputDir(a);
@@ -307,7 +242,7 @@ void retrieve(const AnalysisArgs& a, const CommonOptions& common) {
 }
 
 void embed(const AnalysisArgs& a, const CommonOptions& common) {
-  const Dataset ds = readDataset(a.dataset);
+  const DatasetFolder ds = scenes::readDatasetFolder(a.dataset);
   const fs::path out = outputDir(a);
   const DistanceMatrix d = datasetDistances(ds, a, common);
   const auto e = analysis::classicalMds(d, 2);
@@ -360,9 +295,9 @@ void predict(const AnalysisArgs& a, const CommonOptions& common) {
   if (a.descriptor != "signature") {
     throw ConfigError("predict works on signature prefixes; --descriptor must be signature");
   }
-  const Dataset ds = readDataset(a.dataset);
+  const DatasetFolder ds = scenes::readDatasetFolder(a.dataset);
   const fs::path out = outputDir(a);
-  const auto sigs = readSignatures(ds);
+  const auto sigs = scenes::readDatasetSignatures(ds);
   analysis::PredictionOptions o;
   o.weights = resolveWeights(a);
   o.neighbours = a.neighbours;
