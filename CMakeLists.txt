@@ -30,19 +30,37 @@ include(GNUInstallDirs)
 # PUBLIC): code that includes our headers must be compiled with them too, or Eigen would
 # align 32-byte types such as Matrix4f differently (32 bytes with AVX, 16 without) in its
 # code and ours, and structs holding them would differ in layout.
+#
+# An installed package exports the same flags (il::flags), so a consumer's code is laid out
+# like ours. "native" is resolved here to the CPU the compiler detects (GCC: -march=znver3,
+# say), so that the flags mean the same on the consumer's machine as on ours; the package
+# configuration refuses a machine whose CPU lacks the extensions, and il::requireCpuSupport()
+# (called by the CLI, the Python module and runPipeline) says so at run time instead of
+# dying of an illegal instruction (docs/embedding.md).
 add_library(il_flags INTERFACE)
+set_target_properties(il_flags PROPERTIES EXPORT_NAME flags)
+set(IL_ARCH_FLAGS "")
 if(IL_NATIVE_ARCH)
   check_cxx_compiler_flag(-march=native IL_HAVE_MARCH_NATIVE)
   if(IL_HAVE_MARCH_NATIVE)
-    target_compile_options(il_flags INTERFACE -march=native)
+    set(IL_MARCH native)
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      execute_process(COMMAND ${CMAKE_CXX_COMPILER} -march=native -Q --help=target
+                      OUTPUT_VARIABLE IL_TARGET_HELP ERROR_QUIET)
+      if(IL_TARGET_HELP MATCHES "-march=[ \t]+([A-Za-z0-9_.-]+)")
+        set(IL_MARCH ${CMAKE_MATCH_1})
+      endif()
+    endif()
+    list(APPEND IL_ARCH_FLAGS -march=${IL_MARCH})
     # Without AVX-512: GCC 12 warns throughout Eigen's AVX-512 code (-Wmaybe-uninitialized
     # in its own intrinsics headers), and 512-bit vectors do not pay in these loops.
     check_cxx_compiler_flag(-mno-avx512f IL_HAVE_NO_AVX512)
     if(IL_HAVE_NO_AVX512)
-      target_compile_options(il_flags INTERFACE -mno-avx512f)
+      list(APPEND IL_ARCH_FLAGS -mno-avx512f)
     endif()
   endif()
 endif()
+target_compile_options(il_flags INTERFACE ${IL_ARCH_FLAGS})
 # No fused multiply-add contraction (GCC contracts by default where the CPU has FMA): the
 # SPH loops then round the same in native and portable builds.
 check_cxx_compiler_flag(-ffp-contract=off IL_HAVE_FP_CONTRACT_OFF)
@@ -98,6 +116,15 @@ add_subdirectory(landscape)
 add_subdirectory(analysis)
 add_subdirectory(scenes)
 add_subdirectory(apps)
+
+# Umbrella target: every module (il::interaction_landscapes for users).
+add_library(il_all INTERFACE)
+add_library(il::interaction_landscapes ALIAS il_all)
+set_target_properties(il_all PROPERTIES EXPORT_NAME interaction_landscapes)
+target_link_libraries(il_all INTERFACE il_core il_sph il_drivers il_landscape il_analysis il_scenes
+                                       il_apps)
+
+include(cmake/install.cmake)
 
 if(IL_BUILD_TESTS)
   enable_testing()

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "il/core/error.h"
+#include "il/core/json.h"
 #include "il/core/random.h"
 #include "il/core/surface_sampling.h"
 
@@ -151,12 +152,7 @@ std::string shapeDistributionToJson(const ShapeDistribution& d2, const std::stri
 
 ShapeDistribution shapeDistributionFromJson(const std::string& text, const std::string& source,
                                             std::string* sourceHash) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw IoError(source + ": not valid JSON (" + e.what() + ")");
-  }
+  const nlohmann::json j = parseJson(text, source);
   auto need = [&](const char* key) -> const nlohmann::json& {
     if (!j.is_object() || !j.contains(key)) throw IoError(source + ": /" + key + " is required");
     return j[key];

@@ -11,6 +11,7 @@
 #include "il/analysis/retrieval.h"
 #include "il/core/atomic_file.h"
 #include "il/core/error.h"
+#include "il/core/json.h"
 #include "il/core/random.h"
 
 namespace il::analysis {
@@ -216,12 +217,7 @@ void writeWeightsFile(const std::filesystem::path& path, const landscape::Attrib
 
 landscape::AttributeWeights readWeightsFile(const std::filesystem::path& path) {
   const std::string file = path.string();
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(readFile(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw IoError(file + ": not valid JSON (" + e.what() + ")");
-  }
+  const nlohmann::json j = parseJson(readFile(path), file);
   if (!j.is_object()) throw IoError(file + ": must hold a JSON object");
   for (const auto& [key, value] : j.items()) {
     if (key != "format" && key != "version" && key != "weights" && key != "fit") {

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "il/apps/command.h"
+#include "il/core/cpu_features.h"
 #include "il/core/error.h"
 
 namespace il::apps {
@@ -24,9 +25,22 @@ int runCli(int argc, char** argv, const scenes::DriverRegistry& drivers) {
   registerAnalysisCommands(commands);
   registerSaliencyCommands(commands);
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    // Usage errors are one line and exit code 2, like the other errors' one line and 1.
+    std::cerr << "landscape: usage error: " << e.what() << " (see --help)\n";
+    return 2;
+  }
 
   try {
+    requireCpuSupport();
     std::unique_ptr<tbb::global_control> threadLimit;
     if (common.threads) {
       threadLimit = std::make_unique<tbb::global_control>(

@@ -13,9 +13,17 @@ namespace {
 void addCommonOptions(CLI::App* cmd, CommonOptions& common) {
   cmd->add_option("--threads", common.threads, "Worker threads (default: all cores)")
       ->check(CLI::Range(1, 1024));
+  // Digits only: CLI11 converts "-1" to 2^64 - 1 for an unsigned option.
+  const CLI::Validator seedDigits(
+      [](std::string& s) -> std::string {
+        const bool digits = !s.empty() && s.find_first_not_of("0123456789") == std::string::npos;
+        return digits ? "" : "must be an integer from 0 to 18446744073709551615, got '" + s + "'";
+      },
+      "UINT64");
   cmd->add_option("--seed", common.seed,
                   "Random seed (overrides the scene's; no effect on commands that only read "
-                  "signatures)");
+                  "signatures)")
+      ->check(seedDigits);
   cmd->add_flag("-q,--quiet", common.quiet, "No progress output");
 }
 

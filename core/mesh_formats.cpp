@@ -478,15 +478,27 @@ PolygonSoup readOff(const std::filesystem::path& path) {
     return soup;
   }
 
-  if (counts.size() < 2) {
+  // The counts are one line: on the keyword line or the next one, never split over two.
+  if (counts.empty()) {
     if (!nextTokens()) throw IoError(source + ": OFF file has no counts");
-    counts.insert(counts.end(), tokens.begin(), tokens.end());
+    counts.assign(tokens.begin(), tokens.end());
+  }
+  if (counts.size() < 2) {
+    throw IoError(where() + ": OFF counts line needs the vertex and face counts, got '" +
+                  counts[0] + "' alone");
   }
   const std::optional<double> nv = parseNumber(counts[0]);
   const std::optional<double> nf = parseNumber(counts[1]);
   if (!nv || !nf || !(*nv >= 0) || !(*nf >= 0) || *nv != std::floor(*nv) ||
       *nf != std::floor(*nf)) {
     throw IoError(where() + ": bad OFF counts");
+  }
+  // A vertex takes at least 6 bytes ("0 0 0\n") and a face 2 ("0\n"): larger counts cannot
+  // be in the file, and would not fit a size_t either.
+  if (*nv > static_cast<double>(data.size()) / 6 || *nf > static_cast<double>(data.size()) / 2) {
+    throw IoError(where() + ": OFF counts " + counts[0] + " vertices, " + counts[1] +
+                  " faces exceed what the file's " + std::to_string(data.size()) +
+                  " bytes can hold");
   }
 
   soup.vertices.reserve(std::min<std::size_t>(static_cast<std::size_t>(*nv), data.size()));

@@ -267,6 +267,14 @@ bool TrajectoryReader::next(TrajectoryFrame& out) {
     fail(offset_,
          "payload size " + std::to_string(payload) + " is not 12 + 32 * count for any count");
   }
+  // What the file holds now bounds what may be allocated: a chunk that claims more is a
+  // tail still being written (or a corrupt size), never a reason to allocate gigabytes.
+  std::error_code ec;
+  const std::uint64_t fileBytes = std::filesystem::file_size(path_, ec);
+  if (ec || offset_ + kChunkHeadBytes + std::uint64_t{payload} + 4 > fileBytes) {
+    partialTail_ = true;
+    return false;
+  }
   payload_.resize(std::size_t{payload} + 4);
   const std::size_t body = readAt(offset_ + kChunkHeadBytes, payload_.data(), payload_.size());
   if (body < payload_.size()) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
@@ -40,6 +41,9 @@ struct Accumulator {
   std::vector<double> hist;
   std::vector<std::uint64_t> activeSensors;
   std::vector<std::uint64_t> samples;
+  /// Lowest index of a sensor whose flow gave a non-finite attribute (-1: none). The loops
+  /// do not throw; encode() reports it after the reduction.
+  std::int32_t overflowSensor = -1;
 
   Accumulator() = default;
   Accumulator(int spans, int bins)
@@ -52,8 +56,35 @@ struct Accumulator {
       activeSensors[i] += o.activeSensors[i];
       samples[i] += o.samples[i];
     }
+    if (o.overflowSensor >= 0 && (overflowSensor < 0 || o.overflowSensor < overflowSensor)) {
+      overflowSensor = o.overflowSensor;
+    }
   }
 };
+
+/// The error for a sensor whose attributes overflowed: names its fastest sample's particle
+/// and time, the likeliest cause (a driver reporting absurd velocities).
+RuntimeFailure overflowError(const Recorder& recorder, std::int32_t sensor) {
+  const TrajectorySample* fastest = nullptr;
+  double fastestSpeed = -1.0;
+  for (const TrajectorySample& s : recorder.samples()) {
+    if (s.sensor != sensor) continue;
+    const double speed = s.velocity.cast<double>().norm();
+    if (speed > fastestSpeed) {
+      fastestSpeed = speed;
+      fastest = &s;
+    }
+  }
+  std::ostringstream msg;
+  msg << "encoder: the flow in sensor " << sensor
+      << " cannot be represented (an attribute overflows single precision)";
+  if (fastest) {
+    msg << "; its fastest sample is particle " << fastest->particle
+        << " at t = " << recorder.frameTimes()[fastest->frame] << " s moving at " << fastestSpeed
+        << " units/s: check the driver's velocities";
+  }
+  return RuntimeFailure(msg.str());
+}
 
 int binOf(float mapped, int bins) {
   return std::min(static_cast<int>(mapped * static_cast<float>(bins)), bins - 1);
@@ -81,14 +112,15 @@ void EncoderSettings::validate(const std::string& path) const {
 }
 
 float mapAttribute(Attribute a, float value, const EncoderSettings& settings) {
-  float m;
+  // In double, so that v + s cannot overflow for any finite float v.
+  const double v = value;
+  double m;
   if (a == Attribute::Orientation) {
-    m = 0.5f * (value + 1.f);
+    m = 0.5 * (v + 1.0);
   } else {
-    const auto s = static_cast<float>(settings.scales[static_cast<int>(a)]);
-    m = value / (value + s);
+    m = v / (v + settings.scales[static_cast<int>(a)]);
   }
-  return std::clamp(m, 0.f, 1.f);
+  return static_cast<float>(std::clamp(m, 0.0, 1.0));
 }
 
 SignatureSettings signatureSettings(const SensorSettings& sensors, const CaptureSettings& capture,
@@ -243,6 +275,10 @@ EncodeResult encode(const Recorder& recorder, const SurfaceQuery& surface,
         const float orientation = speed > 0.f ? u.dot(scratch.normal[c]) / speed : 0.f;
         const std::array<float, kAttributeCount> values{fa.tensor,    fa.dilatation, fa.shear,
                                                         fa.vorticity, speed,         orientation};
+        if (!std::all_of(values.begin(), values.end(), [](float v) { return std::isfinite(v); })) {
+          if (acc.overflowSensor < 0) acc.overflowSensor = sensorIndex;
+          continue;
+        }
         const double w = volume * static_cast<double>(scratch.weight[c]);
         for (int a = 0; a < kAttributeCount; ++a) {
           const float m = mapAttribute(static_cast<Attribute>(a), values[a], settings);
@@ -271,6 +307,8 @@ EncodeResult encode(const Recorder& recorder, const SurfaceQuery& surface,
         a.add(b);
         return a;
       });
+
+  if (total.overflowSensor >= 0) throw overflowError(recorder, total.overflowSensor);
 
   for (int k = 0; k < spans; ++k) {
     SpanHistograms& span = sig.spans[k];

@@ -29,6 +29,9 @@ struct CaptureSettings {
   /// (the paper captured 0.1–8 M samples). Exceeding it stops the capture with an error
   /// that says so, never a silent drop.
   std::size_t max_samples = 25'000'000;
+  /// A capture that records no sample (no motion particle ever entered the interaction
+  /// space) is an error unless this is set: an all-zero signature is rarely what was meant.
+  bool allow_empty = false;
 
   /// @throw ConfigError naming `<path>.<field>` and the value.
   void validate(const std::string& path = "/capture") const;

@@ -8,6 +8,7 @@
 
 #include "il/core/atomic_file.h"
 #include "il/core/error.h"
+#include "il/core/json.h"
 
 namespace il::landscape {
 namespace {
@@ -161,14 +162,6 @@ Signature fromJson(const json& j, const std::string& source, bool withHistograms
   return sig;
 }
 
-json parse(const std::string& text, const std::string& source) {
-  try {
-    return json::parse(text);
-  } catch (const json::exception& e) {
-    throw IoError(source + ": not valid JSON (" + e.what() + ")");
-  }
-}
-
 }  // namespace
 
 std::string signatureToJson(const Signature& sig) {
@@ -176,7 +169,7 @@ std::string signatureToJson(const Signature& sig) {
 }
 
 Signature signatureFromJson(const std::string& text, const std::string& source) {
-  return fromJson(parse(text, source), source, true);
+  return fromJson(parseJson(text, source), source, true);
 }
 
 void writeSignatureJson(const std::filesystem::path& path, const Signature& sig) {
@@ -216,7 +209,8 @@ Signature readSignature(const std::filesystem::path& path) {
                   "; this build reads version " + std::to_string(Signature::kFormatVersion));
   }
   if (bytes.size() < 16ull + length) throw IoError(source + ": truncated binary signature");
-  Signature sig = fromJson(parse(bytes.substr(16, length), source), source, false);
+  Signature sig =
+      fromJson(parseJson(std::string_view(bytes).substr(16, length), source), source, false);
   const std::size_t bins = static_cast<std::size_t>(sig.settings.bins);
   const std::size_t expected = 16ull + length + sig.spans.size() * kAttributeCount * bins * 8;
   if (bytes.size() != expected) {

@@ -16,6 +16,7 @@
 #include "il/core/atomic_file.h"
 #include "il/core/error.h"
 #include "il/core/hash.h"
+#include "il/core/json.h"
 #include "il/core/random.h"
 #include "il/scenes/json_reader.h"
 
@@ -434,12 +435,7 @@ Scene itemScene(const Scene& templ, const DatasetSpec& spec, const DatasetObject
 DatasetSpec loadDatasetSpec(const fs::path& path) {
   if (!fs::exists(path)) throw IoError(path.string() + ": no such dataset spec file");
   const std::string file = path.string();
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(readFile(path));
-  } catch (const nlohmann::json::exception& e) {  // also number overflow
-    throw IoError(file + ": not valid JSON (" + e.what() + ")");
-  }
+  const nlohmann::json j = parseJson(readFile(path), file);
   const fs::path dir = fs::absolute(path).parent_path();
   DatasetSpec spec;
   spec.source = path;

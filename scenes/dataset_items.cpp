@@ -9,6 +9,7 @@
 
 #include "il/core/atomic_file.h"
 #include "il/core/error.h"
+#include "il/core/json.h"
 #include "il/core/mesh_io.h"
 #include "il/scenes/dataset.h"
 
@@ -132,11 +133,7 @@ std::string firstDifference(const Json& a, const Json& b) {
 }
 
 Json readJson(const fs::path& path) {
-  try {
-    return Json::parse(readFile(path));
-  } catch (const Json::exception& e) {  // also number overflow
-    throw IoError(path.string() + ": not valid JSON (" + e.what() + ")");
-  }
+  return parseJson<Json>(readFile(path), path.string());
 }
 
 std::vector<Json> readJsonLines(const fs::path& path) {
@@ -148,12 +145,7 @@ std::vector<Json> readJsonLines(const fs::path& path) {
   while (std::getline(in, line)) {
     ++n;
     if (line.empty()) continue;
-    try {
-      out.push_back(Json::parse(line));
-    } catch (const Json::exception& e) {  // also number overflow
-      throw IoError(path.string() + ":" + std::to_string(n) + ": not valid JSON (" + e.what() +
-                    ")");
-    }
+    out.push_back(parseJson<Json>(line, path.string() + ":" + std::to_string(n)));
   }
   return out;
 }
@@ -171,7 +163,7 @@ std::optional<ItemRecord> finishedItem(const fs::path& folder, const ItemRecord&
   std::error_code ec;
   if (!fs::is_regular_file(file, ec)) return std::nullopt;
   try {
-    const Json j = Json::parse(readFile(file));
+    const Json j = parseJson<Json>(readFile(file), file.string());
     ItemRecord r = expected;
     if (j.at("item") != r.item || j.at("ordinal") != r.ordinal || j.at("object") != r.object ||
         j.at("variant") != r.variant || j.at("template") != r.template_name ||

@@ -5,6 +5,8 @@
 /// and keys a reader does not consume are reported as unknown.
 
 #include <array>
+#include <cstdint>
+#include <limits>
 #include <set>
 #include <string>
 #include <vector>
@@ -61,6 +63,18 @@ T ObjectReader::convert(const std::string& key, const nlohmann::json& v) const {
     if (std::is_unsigned_v<T> && v.is_number_integer() && !v.is_number_unsigned() &&
         v.get<long long>() < 0) {
       fail(key, "must not be negative");
+    }
+    // nlohmann holds integers as 64 bits and get<int> would truncate 2^32 + 1 to 1.
+    const bool fits =
+        v.is_number_unsigned()
+            ? v.get<std::uint64_t>() <= std::uint64_t(std::numeric_limits<T>::max())
+            : v.get<std::int64_t>() >= std::int64_t(std::numeric_limits<T>::min()) &&
+                  (std::is_unsigned_v<T> ||
+                   v.get<std::int64_t>() <= std::int64_t(std::numeric_limits<T>::max()));
+    if (!fits) {
+      fail(key, "is " + v.dump() + ", outside the range of the setting (" +
+                    std::to_string(std::numeric_limits<T>::min()) + " to " +
+                    std::to_string(std::numeric_limits<T>::max()) + ")");
     }
   } else if constexpr (std::is_floating_point_v<T>) {
     if (!v.is_number()) fail(key, "must be a number");

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "il/core/cpu_features.h"
 #include "il/core/error.h"
 #include "il/core/hash.h"
 #include "il/core/random.h"
@@ -47,6 +48,10 @@ void LandscapeSettings::validate() const {
   sensors.validate("/landscape/sensors");
   capture.validate("/capture");
   encoder.validate("/landscape/encoder");
+}
+
+std::uint64_t driverSeed(std::uint64_t runSeed, std::size_t driverIndex) {
+  return Rng::mix(runSeed, 100 + driverIndex);  // the sensors use stream 1
 }
 
 std::string pipelineHash(const TriangleMesh& object, const LandscapeSettings& settings,
@@ -95,6 +100,7 @@ void capture(drivers::MotionDriver& driver, landscape::Recorder& recorder,
 PipelineResult runPipeline(const TriangleMesh& object, const LandscapeSettings& settings,
                            drivers::MotionDriver& driver, landscape::SignatureIdentity identity,
                            const PipelineOptions& options) {
+  requireCpuSupport();
   settings.validate();
   identity.validate();
   if (driver.timeSeconds() != 0.0) {
@@ -107,7 +113,7 @@ PipelineResult runPipeline(const TriangleMesh& object, const LandscapeSettings& 
   auto start = Clock::now();
   report(options.progress, "sensors", 0.0);
   const landscape::InteractionSpace space = settings.interaction_space.resolve(object);
-  // Stream 1 of the run seed: drivers use streams 100 + driver index (scenes::runScene).
+  // Stream 1 of the run seed; drivers use streams 100 + driver index (driverSeed).
   result.sensor_field = std::make_shared<const landscape::SensorField>(
       landscape::SensorField::build(object, space, settings.sensors, Rng::mix(identity.seed, 1)));
   const SurfaceQuery surface(object);
@@ -118,6 +124,15 @@ PipelineResult runPipeline(const TriangleMesh& object, const LandscapeSettings& 
   result.recorder = std::make_unique<landscape::Recorder>(*result.sensor_field, settings.capture);
   capture(driver, *result.recorder, options.progress);
   result.timings.capture = secondsSince(start);
+  if (result.recorder->samples().empty() && !settings.capture.allow_empty) {
+    const auto frames = result.recorder->frameTimes().size();
+    throw RuntimeFailure(
+        "capture recorded no samples: no motion particle of the " + driver.kind() +
+        " driver entered the interaction space in " + std::to_string(frames) + " frames (" +
+        std::to_string(result.recorder->frameTimes().back()) +
+        " s); check the driver's placement, the space's margin and the duration, or set "
+        "capture.allow_empty");
+  }
 
   start = Clock::now();
   landscape::EncodeResult encoded = landscape::encode(

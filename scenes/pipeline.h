@@ -68,6 +68,10 @@ struct PipelineResult {
   RunTimings timings;  ///< sensors, capture and encode
 };
 
+/// @brief The seed a scene run gives its driver number `driverIndex` (what
+/// DriverBuildContext::seed holds), so that a driver built by hand reproduces a scene run.
+std::uint64_t driverSeed(std::uint64_t runSeed, std::size_t driverIndex);
+
 /// @brief Hash of a run assembled in code: the object's vertices and triangles, every
 /// landscape setting and the driver's kind. runPipeline uses it when the identity has none.
 std::string pipelineHash(const TriangleMesh& object, const LandscapeSettings& settings,
@@ -82,7 +86,8 @@ std::string pipelineHash(const TriangleMesh& object, const LandscapeSettings& se
 /// a scene file run with that seed seeds them, so a driver run here and the same driver run
 /// from a scene file give bit-identical signatures. The driver must start at time 0.
 /// @throw ConfigError on invalid settings, an identity without a name or a driver that has
-///        already advanced; whatever the driver throws while it runs.
+///        already advanced; RuntimeFailure when nothing was recorded (unless
+///        settings.capture.allow_empty); whatever the driver throws while it runs.
 PipelineResult runPipeline(const TriangleMesh& object, const LandscapeSettings& settings,
                            drivers::MotionDriver& driver, landscape::SignatureIdentity identity,
                            const PipelineOptions& options = {});

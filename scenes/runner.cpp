@@ -40,11 +40,6 @@ struct DriverInputs {
   std::filesystem::path frames_dir;  ///< empty: no visual frames
 };
 
-/// The seed stream of driver `index` (the sensors use stream 1).
-std::uint64_t driverSeed(std::uint64_t seed, std::size_t index) {
-  return Rng::mix(seed, 100 + index);
-}
-
 std::unique_ptr<drivers::MotionDriver> makeSphDriver(const DriverInputs& in, std::size_t index) {
   const Scene& scene = in.scene;
   const std::filesystem::path& framesDir = in.frames_dir;
@@ -222,8 +217,15 @@ RunResult runScene(const Scene& scene, const RunOptions& options) {
   pipelineOptions.progress = options.progress;
   // Settings were checked at load; a space flat around this object is found here, named.
   scene.interaction_space.resolve(object, scene.source.string() + ": /interaction_space");
-  PipelineResult run = runPipeline(object, scene.landscapeSettings(), *driver,
-                                   {scene.name, scene.hash, seed}, pipelineOptions);
+  PipelineResult run;
+  try {
+    run = runPipeline(object, scene.landscapeSettings(), *driver, {scene.name, scene.hash, seed},
+                      pipelineOptions);
+  } catch (const RuntimeFailure& e) {  // a run that went wrong: say which scene
+    const std::string what = e.what();
+    throw RuntimeFailure(
+        what.starts_with(scene.source.string()) ? what : scene.source.string() + ": " + what);
+  }
   const landscape::Recorder& recorder = *run.recorder;
   const landscape::SensorField& field = *run.sensor_field;
   const landscape::Signature& sig = run.signature;

@@ -8,6 +8,7 @@
 #include "il/core/atomic_file.h"
 #include "il/core/error.h"
 #include "il/core/hash.h"
+#include "il/core/json.h"
 #include "il/core/mesh_io.h"
 #include "il/scenes/json_reader.h"
 #include "il/scenes/procedural.h"
@@ -332,12 +333,7 @@ TriangleMesh MeshSpec::load() const {
 Scene parseScene(const std::string& text, const std::filesystem::path& source,
                  const DriverRegistry& registry) {
   const std::string file = source.string();
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e999
-    throw IoError(file + ": not valid JSON (" + e.what() + ")");
-  }
+  const json j = parseJson(text, file);
   const std::filesystem::path dir = std::filesystem::absolute(source).parent_path();
   Scene s;
   s.source = source;
@@ -384,6 +380,7 @@ Scene parseScene(const std::string& text, const std::filesystem::path& source,
   capture.optional("dt_seconds", s.capture.dt_seconds);
   capture.optional("duration_seconds", s.capture.duration_seconds);
   capture.optional("max_samples", s.capture.max_samples);
+  capture.optional("allow_empty", s.capture.allow_empty);
   capture.finish();
   validateIn(s.capture, "/capture", file);
 
@@ -453,6 +450,15 @@ Scene loadScene(const std::filesystem::path& path, const DriverRegistry& drivers
 
 std::filesystem::path sceneLibraryDir() {
   if (const char* env = std::getenv("IL_SCENE_LIBRARY")) return env;
+  // An installed program (<prefix>/bin/landscape) finds the installed library beside it,
+  // wherever the tree was installed to (`cmake --install --prefix` decides after the build).
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto installed =
+        exe.parent_path().parent_path() / "share/interaction_landscapes/scenes/library";
+    if (std::filesystem::is_directory(installed, ec)) return installed;
+  }
   return IL_SCENE_LIBRARY_DIR;
 }
 

@@ -165,7 +165,9 @@ Scene loadScene(const std::filesystem::path& path, const DriverRegistry& drivers
 Scene parseScene(const std::string& text, const std::filesystem::path& source,
                  const DriverRegistry& drivers = {});
 
-/// Folder of the built-in scene library.
+/// @brief Folder of the built-in scene library: $IL_SCENE_LIBRARY when set, else
+/// `../share/interaction_landscapes/scenes/library` beside the running program when it
+/// exists (an installed tree), else the source tree's scenes/library.
 std::filesystem::path sceneLibraryDir();
 /// Resolves a scene argument: an existing path, or a library scene name ("sweep_chair").
 std::filesystem::path resolveScenePath(const std::string& nameOrPath);

@@ -50,3 +50,14 @@ endif()
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:landscape>
                           ${CMAKE_CURRENT_BINARY_DIR}/output/cli)
 set_tests_properties(cli PROPERTIES TIMEOUT 300)
+
+# Consumers of the library as users build them (docs/embedding.md): examples/consumer
+# against the installed package, and an add_subdirectory() project that links il::landscape
+# alone (it builds core and landscape again in its own tree: a few minutes).
+add_test(NAME consumer_installed
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh ${PROJECT_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/output/consumer)
+set_tests_properties(consumer_installed PROPERTIES TIMEOUT 900 LABELS consumer)
+add_test(NAME consumer_subdirectory
+         COMMAND sh -c "cmake -S ${CMAKE_CURRENT_SOURCE_DIR}/consumer_subdir -B ${CMAKE_CURRENT_BINARY_DIR}/output/consumer_subdir -G Ninja -DCMAKE_BUILD_TYPE=Release -DIL_SOURCE_DIR=${PROJECT_SOURCE_DIR} > /dev/null && cmake --build ${CMAKE_CURRENT_BINARY_DIR}/output/consumer_subdir --target signatures_only -j 2 > /dev/null && ${CMAKE_CURRENT_BINARY_DIR}/output/consumer_subdir/signatures_only")
+set_tests_properties(consumer_subdirectory PROPERTIES TIMEOUT 1500 LABELS consumer)

@@ -50,6 +50,10 @@ expect_error "incomparable signatures" "bins differs" compare "$out/t1/signature
 expect_error "bad weights" "--weights" compare "$out/t1/signature.sig" "$out/t1/signature.sig" --weights speed=2
 expect_error "garbage signature" "not valid JSON" info "$out/err"
 
+expect_error "negative seed" "--seed: must be an integer from 0 to 18446744073709551615, got '-1'" run sweep_chair -o "$out/x" --seed -1
+expect_error "zero threads" "--threads" run sweep_chair -o "$out/x" --threads 0
+"$bin" run sweep_chair -o "$out/x" --seed abc > /dev/null 2>&1
+check "usage errors exit 2" test $? -eq 2
 expect_error "saliency of a missing scene" "no such scene file" saliency "$out/nope.json" -o "$out/x"
 
 # Saliency: a PLY whose vertices carry the saliency, as vertex property `saliency` next to

@@ -104,6 +104,42 @@ TEST(Encoder, ApproachingTheSurfaceGivesNegativeOrientation) {
   }
 }
 
+// Regression (hostile input): velocities above ~1.8e19 are finite floats, but their squares
+// are not; the NaN that followed became a bin index far out of range and the histogram write
+// crashed. Now no attribute can be non-finite: such a flow is an error naming a particle.
+TEST(Encoder, UnrepresentableFlowIsAnErrorNamingParticleAndTime) {
+  const TriangleMesh floor = scenes::makeBox(Vec3f(2, 2, 0.1f), Vec3f(0, 0, -0.05f));
+  InteractionSpace space;
+  space.box = Aabb(Vec3f(-1, -1, 0), Vec3f(1, 1, 1));
+  const SensorField field = SensorField::fromSamples({}, space, 4);
+  const SurfaceQuery surface(floor);
+  for (float speed : {3e38f, 1e20f, 5e19f}) {  // the cell means are half of it
+    Recorder rec(field, {.max_samples = 1'000'000});
+    rec.record(0.0, il::testing::gridParticles(space.box, 4, [](const Vec3f&) {
+                      return Vec3f(1, 0, 0);
+                    }).view());
+    il::testing::Particles fast = il::testing::gridParticles(
+        space.box, 4, [&](const Vec3f& x) { return Vec3f(x.x() > 0.5f ? speed : 1.f, 0, 0); });
+    rec.record(0.025, fast.view());
+    try {
+      encode(rec, surface, {}, {"test", "", 0});
+      FAIL() << "speed " << speed << " encoded";
+    } catch (const RuntimeFailure& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("cannot be represented"), std::string::npos) << m;
+      EXPECT_NE(m.find("at t = 0.025 s"), std::string::npos) << m;
+      EXPECT_NE(m.find("particle "), std::string::npos) << m;
+    }
+  }
+  // Just below the overflow, the flow encodes and every value lands in a valid bin.
+  Recorder rec(field, {.max_samples = 1'000'000});
+  rec.record(0.0, il::testing::gridParticles(space.box, 4, [](const Vec3f&) {
+                    return Vec3f(1e15f, 0, 0);
+                  }).view());
+  const Signature sig = encode(rec, surface, {}, {"test", "", 0}).signature;
+  EXPECT_NEAR(sig.full().histograms[4].back(), 1.0, 1e-12);  // |u| = 1e15 maps to the last bin
+}
+
 TEST(Encoder, DistanceWeightFavoursCellsNearTheSurface) {
   // Slow particles near a floor, fast ones above: the distance weight favours the near ones.
   const TriangleMesh floor = scenes::makeBox(Vec3f(4, 4, 0.1f), Vec3f(0, 0, -0.05f));

@@ -472,3 +472,30 @@ TEST(SavePly, RejectsMismatchedSizes) {
 
 }  // namespace
 }  // namespace il
+
+namespace il {
+namespace {
+
+// Regression (hostile input): a counts line holding one number made the reader index past its
+// tokens (heap-buffer-overflow). The counts are one line, on the keyword line or the next.
+TEST(LoadMeshErrors, OffCountsLineWithOneNumber) {
+  const std::string body = "0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n3 1 3 2\n";
+  for (const std::string keyword : {"OFF", "COFF", "NOFF"}) {
+    expectError<IoError>(writeFile("one_count.off", keyword + "\n4\n" + body),
+                         "counts line needs the vertex and face counts, got '4' alone");
+  }
+  // A comment that leaves one token on the counts line.
+  expectError<IoError>(writeFile("comment_count.off", "OFF\n4 # 4 0\n" + body), "got '4' alone");
+  // No keyword and one count (the spec allows leaving the keyword out).
+  expectError<IoError>(writeFile("bare_count.off", "4\n" + body), "got '4' alone");
+}
+
+TEST(LoadMeshErrors, OffCountsBeyondTheFile) {
+  expectError<IoError>(writeFile("huge_count.off", "OFF\n1e300 1 0\n0 0 0\n3 0 0 0\n"),
+                       "exceed what the file's");
+  expectError<IoError>(writeFile("huge_faces.off", "OFF\n3 4000000000 0\n0 0 0\n"),
+                       "exceed what the file's");
+}
+
+}  // namespace
+}  // namespace il

@@ -57,6 +57,36 @@ TEST(Scene, DefaultsFollowThePaper) {
   EXPECT_EQ(s.capture.dt_seconds, 0.025);
 }
 
+// Regression (hostile input): integers were truncated to the setting's type, so
+// max_depth 2^32 + 1 became depth 1 and time_spans 2^53 + 1 one span.
+TEST(Scene, IntegersOutsideTheSettingsRangeAreErrors) {
+  std::string depth = minimalScene();
+  depth.insert(depth.rfind('}'), R"(, "landscape": {"sensors": {"max_depth": 4294967297}})");
+  expectError<ConfigError>(depth, "/landscape/sensors/max_depth is 4294967297, outside the range");
+  std::string spans = minimalScene();
+  spans.insert(spans.rfind('}'), R"(, "landscape": {"encoder": {"time_spans": 9007199254740993}})");
+  expectError<ConfigError>(spans, "/landscape/encoder/time_spans is 9007199254740993, outside");
+  std::string negative = minimalScene();
+  negative.insert(negative.rfind('}'), R"(, "landscape": {"encoder": {"bins": -4294967290}})");
+  expectError<ConfigError>(negative, "/landscape/encoder/bins is -4294967290, outside");
+}
+
+// Regression (hostile input): a repeated key silently took the last value.
+TEST(Scene, DuplicateKeysAreErrorsNamingTheJsonPath) {
+  std::string top = minimalScene();
+  top.insert(top.rfind('}'), R"(, "seed": 1, "seed": 2)");
+  expectError<IoError>(top, "/seed: duplicate key");
+  expectError<IoError>(
+      R"({"object": {"mesh": "builtin:box"}, "drivers": [{"type": "rigid"}, {"type": "rigid", "mesh": "a", "type": "sph"}]})",
+      "/drivers/1/type: duplicate key");
+  // The same key in sibling objects is no duplicate.
+  std::string siblings = minimalScene();
+  siblings.insert(
+      siblings.rfind('}'),
+      R"(, "capture": {"dt_seconds": 0.025}, "landscape": {"encoder": {"bins": 16}, "sensors": {"max_depth": 8}})");
+  EXPECT_NO_THROW(parseScene(siblings, "siblings.json"));
+}
+
 TEST(Scene, UnknownAndIllTypedKeysNameTheJsonPath) {
   std::string typo = minimalScene();
   typo.replace(typo.find("\"translate\""), 11, "\"tranlate\"");

@@ -1,6 +1,7 @@
 #include "il/drivers/trajectory_file.h"
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <zlib.h>
 
 #include <cmath>
@@ -343,6 +344,41 @@ TEST(TrajectoryFile, MissingFileIsAnIoErrorNamingIt) {
   } catch (const IoError& e) {
     EXPECT_NE(std::string(e.what()).find("does_not_exist.iltraj"), std::string::npos);
   }
+}
+
+}  // namespace
+}  // namespace il::drivers
+
+namespace il::drivers {
+namespace {
+
+long peakRssKb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss;
+}
+
+// Regression (hostile input): a 130-byte file whose chunk claims a 3.2 GB payload made every
+// poll allocate and zero 3.2 GB. A claim beyond the file's bytes is a tail not yet written,
+// and nothing is allocated for it.
+TEST(TrajectoryFile, ChunkClaimingMoreThanTheFileAllocatesNothing) {
+  HandBuiltFile file;
+  file.frame(0.0, {1}, {0, 0, 0}, {0, 0, 0});
+  const std::uint32_t claimed = 12 + 32 * 100'000'000u;  // 3.2 GB
+  auto& bytes = file.bytes();
+  for (const char c : {'F', 'R', 'A', 'M'}) bytes.push_back(static_cast<unsigned char>(c));
+  for (int k = 0; k < 4; ++k) bytes.push_back(static_cast<unsigned char>(claimed >> (8 * k)));
+  bytes.resize(bytes.size() + 40, 0);
+  const fs::path path = outputPath("claims_3gb.iltraj");
+  writeBytes(path, bytes);
+
+  const long before = peakRssKb();
+  TrajectoryReader reader(path);
+  TrajectoryFrame f;
+  ASSERT_TRUE(reader.next(f));
+  for (int poll = 0; poll < 20; ++poll) EXPECT_FALSE(reader.next(f));
+  EXPECT_TRUE(reader.hasPartialTail());
+  EXPECT_LT(peakRssKb() - before, 200 * 1024) << "the reader allocated for the claimed size";
 }
 
 }  // namespace

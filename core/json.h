@@ -1,0 +1,90 @@
+#pragma once
+/// @file
+/// @brief Strict JSON parsing for every JSON file the project reads (scenes, dataset specs
+/// and folders, signatures, weights, D2 descriptors).
+
+#include <set>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "il/core/error.h"
+
+namespace il {
+
+/// @brief Parses `text`, refusing what nlohmann accepts silently: a key repeated in one
+/// object (the last one would win) is an error, not a choice.
+/// @tparam Json nlohmann::json or nlohmann::ordered_json.
+/// @param source file name (and line) for messages.
+/// @throw IoError "<source>: not valid JSON (...)" for a syntax error or a number beyond
+///        double range, and "<source>: <json path>: duplicate key" for a repeated key.
+template <typename Json = nlohmann::json>
+Json parseJson(std::string_view text, const std::string& source);
+
+namespace detail {
+
+/// One open object or array while parsing: its keys so far, or its current element.
+struct JsonFrame {
+  bool array = false;
+  std::set<std::string, std::less<>> keys;
+  std::string key;
+  long index = -1;
+};
+
+inline std::string jsonPathOf(const std::vector<JsonFrame>& frames) {
+  std::string path;
+  for (const JsonFrame& f : frames) path += "/" + (f.array ? std::to_string(f.index) : f.key);
+  return path;
+}
+
+}  // namespace detail
+
+template <typename Json>
+Json parseJson(std::string_view text, const std::string& source) {
+  std::vector<detail::JsonFrame> frames;
+  std::string duplicate;  // JSON path of the first repeated key
+  // The callback sees every event in order; an array element starts with its `value`, or
+  // with its object_start / array_start event.
+  const typename Json::parser_callback_t check = [&](int, typename Json::parse_event_t event,
+                                                     Json& parsed) {
+    using Event = typename Json::parse_event_t;
+    const auto nextElement = [&] {
+      if (!frames.empty() && frames.back().array) ++frames.back().index;
+    };
+    switch (event) {
+      case Event::object_start:
+      case Event::array_start:
+        nextElement();
+        frames.emplace_back();
+        frames.back().array = event == Event::array_start;
+        break;
+      case Event::object_end:
+      case Event::array_end:
+        frames.pop_back();
+        break;
+      case Event::key: {
+        detail::JsonFrame& f = frames.back();
+        f.key = parsed.template get<std::string>();
+        if (!f.keys.insert(f.key).second && duplicate.empty())
+          duplicate = detail::jsonPathOf(frames);
+        break;
+      }
+      case Event::value:
+        nextElement();
+        break;
+    }
+    return true;
+  };
+  Json j;
+  try {
+    j = Json::parse(text.begin(), text.end(), check);
+  } catch (const typename Json::exception& e) {  // parse_error, and out_of_range for 1e999
+    throw IoError(source + ": not valid JSON (" + e.what() + ")");
+  }
+  if (!duplicate.empty()) throw IoError(source + ": " + duplicate + ": duplicate key");
+  return j;
+}
+
+}  // namespace il
