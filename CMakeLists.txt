@@ -26,6 +26,8 @@ option(IL_NATIVE_ARCH "Compile for the build machine's CPU (-march=native)" ON)
 
 include(CheckCXXCompilerFlag)
 include(GNUInstallDirs)
+# Sanitizer builds (IL_SANITIZE=address;undefined, or thread), docs/testing.md.
+include(cmake/sanitizers.cmake)
 # The instruction-set flags are usage requirements of every module (il_flags, linked
 # PUBLIC): code that includes our headers must be compiled with them too, or Eigen would
 # align 32-byte types such as Matrix4f differently (32 bytes with AVX, 16 without) in its

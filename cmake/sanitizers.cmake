@@ -1,0 +1,1 @@
+# Sanitizer builds: filled in by the sanitizer work (docs/testing.md).
