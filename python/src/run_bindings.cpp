@@ -313,6 +313,9 @@ void bindRun(py::module_& m) {
         py::arg("threads") = py::none(), py::arg("progress") = py::none(),
         "Captures `driver` around `object` (a mesh file, 'builtin:<name>' or (vertices, "
         "triangles)) with scenes::runPipeline and returns the Signature.");
+  m.def("driver_seed", &scenes::driverSeed, py::arg("run_seed"), py::arg("driver_index"),
+        "The seed a scene run with `run_seed` gives its driver number `driver_index` "
+        "(DriverContext.seed), so that a driver built by hand reproduces a scene run.");
   m.def(
       "scene_library_dir", [] { return scenes::sceneLibraryDir().string(); },
       "The folder of the library scenes ($IL_SCENE_LIBRARY when set).");

@@ -191,10 +191,12 @@ void bindSignature(py::module_& m) {
           "run", &runInfo,
           "For a signature made by run_scene / run_pipeline: {'timings_seconds': {...}, "
           "'samples', 'recorder_bytes'}; None for one read from a file.")
-      .def("__eq__",
-           [](const PySignature& a, const PySignature& b) {
-             return landscape::signatureToJson(a.value) == landscape::signatureToJson(b.value);
-           })
+      .def(
+          "__eq__",
+          [](const PySignature& a, const PySignature& b) {
+            return landscape::signatureToJson(a.value) == landscape::signatureToJson(b.value);
+          },
+          py::is_operator())
       .def("__repr__",
            [](const PySignature& s) {
              return "<Signature " + s.value.scene_name + " seed " + std::to_string(s.value.seed) +

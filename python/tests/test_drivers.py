@@ -140,6 +140,7 @@ def test_object_as_arrays_and_settings_from_a_scene(tmp_path):
     (settings, context), = contexts
     assert settings == {"particle_count": 1500, "omega": 2.5}
     assert context.where == f"{file}: /drivers/0" and context.frames_dir == ""
+    assert context.seed == il.driver_seed(5, 0) != il.driver_seed(5, 1)
     vertices, triangles = context.object
     assert vertices.dtype == np.float32 and vertices.shape[1] == 3 and triangles.shape[1] == 3
     # The same driver through run_pipeline, with the scene's settings, seed and placed object.

@@ -61,6 +61,7 @@ def test_load_and_save_both_formats(sweep3, cli_sweep, tmp_path):
     binary = il.Signature.load(cli_sweep[3] / "signature.sig")
     text = il.Signature.load(str(cli_sweep[3] / "signature.sig.json"))
     assert binary == text == sweep3
+    assert sweep3 != "sweep_chair" and not (sweep3 == 3)
     assert binary.run is None and sweep3.run is not None
     # The format is told by content on reading, chosen by name (or format=) on writing.
     sweep3.save(tmp_path / "binary.json", format="binary")
