@@ -87,6 +87,34 @@ def test_drivers_that_rebind_their_arrays_are_kept_alive():
     assert np.array_equal(run(Rebinding(seed=2)).histograms, run(Vortex(seed=2)).histograms)
 
 
+def test_arrays_made_on_each_read_live_as_long_as_the_view():
+    class Computed:
+        """Arrays built anew at every read: the adaptor's reference is their only one."""
+        kind = "computed"
+
+        def __init__(self):
+            self.inner = Vortex(seed=3)
+
+        def advance(self, dt):
+            self.inner.advance(dt)
+
+        @property
+        def ids(self):
+            return self.inner.ids.copy()
+
+        @property
+        def positions(self):
+            return self.inner.positions.copy()
+
+        @property
+        def velocities(self):
+            return np.array(self.inner.velocities, order="C")
+
+    sig = run(Computed())
+    assert sig.name == "computed"
+    assert np.array_equal(sig.histograms, run(Vortex(seed=3)).histograms)
+
+
 def test_finished_ends_the_capture():
     class Short(Vortex):
         steps = 0
@@ -99,6 +127,9 @@ def test_finished_ends_the_capture():
             return self.steps >= 10
 
     assert run(Short(count=500)).stats["frames"] == 11
+    done = Vortex(count=500)
+    done.finished = True  # an attribute works too
+    assert run(done).stats["frames"] == 1
 
 
 def test_driver_errors_propagate():
