@@ -55,9 +55,10 @@ endforeach()
 add_custom_target(il_python_files ALL DEPENDS ${IL_PYTHON_COPIED})
 add_dependencies(il_python il_python_files)
 
-# Installed as <prefix>/lib/python3/dist-packages/interaction_landscapes by default (Debian's
-# layout; put <prefix>/lib/python3/dist-packages on PYTHONPATH for other prefixes), or into
-# IL_PYTHON_INSTALL_DIR, e.g. the interpreter's site-packages.
+# Installed as <prefix>/<libdir>/python3/dist-packages/interaction_landscapes by default
+# (Debian's layout; libdir is lib, or lib/x86_64-linux-gnu for the prefix /usr; put that
+# dist-packages folder on PYTHONPATH), or into IL_PYTHON_INSTALL_DIR, e.g.
+# lib/python3/dist-packages for Debian's /usr/bin/python3 under /usr, or a site-packages.
 set(IL_PYTHON_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/python3/dist-packages" CACHE PATH
     "Folder (absolute, or relative to the install prefix) that receives the interaction_landscapes package")
 install(TARGETS il_python LIBRARY DESTINATION ${IL_PYTHON_INSTALL_DIR}/interaction_landscapes
