@@ -1,5 +1,6 @@
 #include "il/apps/cli.h"
 
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
@@ -49,6 +50,10 @@ int runCli(int argc, char** argv, const scenes::DriverRegistry& drivers) {
     commands.runChosen();
   } catch (const Error& e) {
     std::cerr << "landscape: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A folder that cannot be created or written is bad input, not a bug: say which.
+    std::cerr << "landscape: error: " << e.path1().string() << ": " << e.code().message() << "\n";
     return 1;
   } catch (const std::exception& e) {
     std::cerr << "landscape: internal error: " << e.what() << "\n";

@@ -65,6 +65,57 @@ void AttributeWeights::validate(const std::string& path) const {
   if (sum <= 0.0) throw ConfigError(path + ": at least one weight must be > 0");
 }
 
+namespace {
+
+/// Throws DataError unless every histogram of `span` has `bins` finite values >= 0 that sum
+/// to 1 (to 1e-9), or to 0, and to 0 where the span saw no sensor. `where()` names the span
+/// in messages (built only on failure: distance matrices call this n^2 times).
+template <typename Where>
+void validateSpan(const SpanHistograms& span, int bins, const Where& where) {
+  for (int a = 0; a < kAttributeCount; ++a) {
+    const std::vector<double>& h = span.histograms[a];
+    const auto path = [&] { return where() + "/histograms/" + std::string(kAttributeNames[a]); };
+    if (h.size() != static_cast<std::size_t>(bins)) {
+      throw DataError(path() + " has " + std::to_string(h.size()) + " bins, settings.bins says " +
+                      std::to_string(bins));
+    }
+    double sum = 0.0;
+    for (std::size_t b = 0; b < h.size(); ++b) {
+      if (!std::isfinite(h[b]) || h[b] < 0.0) {
+        std::ostringstream msg;
+        msg << path() << "/" << b << " is " << h[b] << "; histogram values are finite and >= 0";
+        throw DataError(msg.str());
+      }
+      sum += h[b];
+    }
+    if (sum != 0.0 && std::abs(sum - 1.0) > 1e-9) {
+      std::ostringstream msg;
+      msg.precision(17);
+      msg << path() << " sums to " << sum << ", not 1 (or 0 for a span that saw nothing)";
+      throw DataError(msg.str());
+    }
+    if (sum != 0.0 && span.active_sensors == 0) {
+      throw DataError(path() + " is not empty, but the span saw no sensor (active_sensors 0)");
+    }
+  }
+}
+
+}  // namespace
+
+void validateSignature(const Signature& sig, const std::string& source) {
+  const SignatureSettings& s = sig.settings;
+  if (s.bins < 1 || s.time_spans < 1) {
+    throw DataError(source + ": settings.bins and settings.time_spans must be >= 1");
+  }
+  if (sig.spans.size() != static_cast<std::size_t>(s.time_spans)) {
+    throw DataError(source + ": holds " + std::to_string(sig.spans.size()) +
+                    " spans, settings.time_spans says " + std::to_string(s.time_spans));
+  }
+  for (std::size_t k = 0; k < sig.spans.size(); ++k) {
+    validateSpan(sig.spans[k], s.bins, [&] { return source + ": /spans/" + std::to_string(k); });
+  }
+}
+
 void checkComparable(const Signature& a, const Signature& b) {
   requireEqual("format_version", a.format_version, b.format_version);
   const SignatureSettings& x = a.settings;
@@ -107,6 +158,12 @@ double distance(const Signature& a, const Signature& b, const AttributeWeights& 
   }
   const SpanHistograms& ha = span < 0 ? a.full() : a.spans[span];
   const SpanHistograms& hb = span < 0 ? b.full() : b.spans[span];
+  // Only the compared spans: distance matrices call this n^2 times.
+  const int k = span < 0 ? spans - 1 : span;
+  for (const Signature* s : {&a, &b}) {
+    validateSpan(s == &a ? ha : hb, s->settings.bins,
+                 [&] { return "signature '" + s->scene_name + "': /spans/" + std::to_string(k); });
+  }
   double sum = 0.0;
   for (int i = 0; i < kAttributeCount; ++i) {
     sum += weights.w[i] * bhattacharyyaDistance(ha.histograms[i], hb.histograms[i]);

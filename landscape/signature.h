@@ -110,6 +110,13 @@ struct AttributeWeights {
   void validate(const std::string& path = "weights") const;
 };
 
+/// @brief Checks that a signature holds what the format promises: `settings.time_spans`
+/// spans of six histograms of `settings.bins` finite, non-negative values each, every one
+/// summing to 1 (to 1e-9) or all zero, and all zero where the span saw no sensor.
+/// @param source what to name in the message (a file, "signature 'name'").
+/// @throw DataError naming the source, the span, the attribute and the bad value.
+void validateSignature(const Signature& sig, const std::string& source);
+
 /// @brief Throws IncompatibleError naming the first setting that differs, with both values.
 /// Also checks the format version and that both have `spans` of the same count.
 void checkComparable(const Signature& a, const Signature& b);
@@ -121,8 +128,8 @@ double bhattacharyyaDistance(const std::vector<double>& p, const std::vector<dou
 
 /// @brief d = Σ_a w_a D_B(h_a, k_a) / |A| (paper, "Interaction Descriptor").
 /// @param span index into spans, or -1 for the full capture.
-/// @throw IncompatibleError when the signatures are not comparable;
-///        ConfigError when span is out of range.
+/// @throw IncompatibleError when the signatures are not comparable; DataError when one is
+///        invalid (validateSignature); ConfigError when span is out of range.
 double distance(const Signature& a, const Signature& b, const AttributeWeights& weights = {},
                 int span = -1);
 

@@ -8,6 +8,7 @@
 
 #include "il/core/atomic_file.h"
 #include "il/core/error.h"
+#include "il/core/hash.h"
 #include "il/core/json.h"
 
 namespace il::landscape {
@@ -18,6 +19,8 @@ using nlohmann::json;
 constexpr char kMagic[8] = {'I', 'L', 'S', 'I', 'G', '\0', '\0', '\0'};
 static_assert(std::endian::native == std::endian::little,
               "binary signatures are little-endian; add byte swapping for this platform");
+/// Version of the binary container: 2 appends an FNV-1a checksum of every byte before it.
+constexpr std::uint32_t kBinaryVersion = 2;
 
 json settingsToJson(const SignatureSettings& s) {
   json scales = json::object();
@@ -169,7 +172,9 @@ std::string signatureToJson(const Signature& sig) {
 }
 
 Signature signatureFromJson(const std::string& text, const std::string& source) {
-  return fromJson(parseJson(text, source), source, true);
+  Signature sig = fromJson(parseJson(text, source), source, true);
+  validateSignature(sig, source);
+  return sig;
 }
 
 void writeSignatureJson(const std::filesystem::path& path, const Signature& sig) {
@@ -178,19 +183,21 @@ void writeSignatureJson(const std::filesystem::path& path, const Signature& sig)
 
 void writeSignatureBinary(const std::filesystem::path& path, const Signature& sig) {
   const std::string header = toJson(sig, false).dump();
+  std::string bytes(kMagic, sizeof kMagic);
+  const auto append = [&](const void* p, std::size_t n) {
+    bytes.append(static_cast<const char*>(p), n);
+  };
+  const std::uint32_t length = static_cast<std::uint32_t>(header.size());
+  append(&kBinaryVersion, sizeof kBinaryVersion);
+  append(&length, sizeof length);
+  bytes += header;
+  for (const SpanHistograms& span : sig.spans) {
+    for (const auto& h : span.histograms) append(h.data(), h.size() * sizeof(double));
+  }
+  const std::uint64_t checksum = Hasher().update(bytes).value();
+  append(&checksum, sizeof checksum);
   writeFileAtomically(path, [&](std::ostream& os) {
-    const auto version = static_cast<std::uint32_t>(sig.format_version);
-    const auto length = static_cast<std::uint32_t>(header.size());
-    os.write(kMagic, sizeof kMagic);
-    os.write(reinterpret_cast<const char*>(&version), sizeof version);
-    os.write(reinterpret_cast<const char*>(&length), sizeof length);
-    os.write(header.data(), static_cast<std::streamsize>(header.size()));
-    for (const SpanHistograms& span : sig.spans) {
-      for (const auto& h : span.histograms) {
-        os.write(reinterpret_cast<const char*>(h.data()),
-                 static_cast<std::streamsize>(h.size() * sizeof(double)));
-      }
-    }
+    os.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   });
 }
 
@@ -204,15 +211,29 @@ Signature readSignature(const std::filesystem::path& path) {
   if (bytes.size() < 16) throw IoError(source + ": truncated binary signature header");
   std::memcpy(&version, bytes.data() + 8, 4);
   std::memcpy(&length, bytes.data() + 12, 4);
-  if (version != Signature::kFormatVersion) {
+  // Version 1 files (before the checksum) are still read; nothing verifies their bytes.
+  if (version != 1 && version != kBinaryVersion) {
     throw IoError(source + ": binary signature version " + std::to_string(version) +
-                  "; this build reads version " + std::to_string(Signature::kFormatVersion));
+                  "; this build reads versions 1 and " + std::to_string(kBinaryVersion));
   }
-  if (bytes.size() < 16ull + length) throw IoError(source + ": truncated binary signature");
+  const std::size_t checksumBytes = version >= 2 ? 8 : 0;
+  if (bytes.size() < 16ull + length + checksumBytes) {
+    throw IoError(source + ": truncated binary signature");
+  }
+  if (checksumBytes > 0) {
+    std::uint64_t stored = 0;
+    std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);
+    if (stored != Hasher().update(bytes.data(), bytes.size() - 8).value()) {
+      throw IoError(source +
+                    ": binary signature checksum mismatch (the file is damaged or was changed "
+                    "after it was written)");
+    }
+  }
   Signature sig =
       fromJson(parseJson(std::string_view(bytes).substr(16, length), source), source, false);
   const std::size_t bins = static_cast<std::size_t>(sig.settings.bins);
-  const std::size_t expected = 16ull + length + sig.spans.size() * kAttributeCount * bins * 8;
+  const std::size_t expected =
+      16ull + length + sig.spans.size() * kAttributeCount * bins * 8 + checksumBytes;
   if (bytes.size() != expected) {
     throw IoError(source + ": binary signature has " + std::to_string(bytes.size()) +
                   " bytes, expected " + std::to_string(expected));
@@ -225,6 +246,7 @@ Signature readSignature(const std::filesystem::path& path) {
       cursor += bins * sizeof(double);
     }
   }
+  validateSignature(sig, source);
   return sig;
 }
 

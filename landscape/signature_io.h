@@ -3,9 +3,12 @@
 /// @brief Signature files: JSON for people (`.sig.json`) and compact binary (`.sig`).
 ///
 /// Both carry the format version, every comparability setting and the scene hash. The
-/// binary form is an 8-byte magic "ILSIG\0\0\0", u32 format version, u32 header length n,
-/// n bytes of the same JSON without histograms, then every histogram as little-endian f64,
-/// ordered [span][attribute][bin]. Writes are atomic. Doubles round-trip exactly in both.
+/// binary form is an 8-byte magic "ILSIG\0\0\0", u32 container version (2), u32 header
+/// length n, n bytes of the same JSON without histograms, every histogram as little-endian
+/// f64 ordered [span][attribute][bin], then a u64 FNV-1a checksum of all bytes before it
+/// (docs/signature_format.md; version 1 files, without the checksum, are still read).
+/// Readers validate what they read (validateSignature). Writes are atomic. Doubles
+/// round-trip exactly in both.
 
 #include <filesystem>
 #include <string>
@@ -23,7 +26,8 @@ Signature signatureFromJson(const std::string& text, const std::string& source);
 void writeSignatureJson(const std::filesystem::path& path, const Signature& sig);
 void writeSignatureBinary(const std::filesystem::path& path, const Signature& sig);
 
-/// Reads either form, chosen by content (binary magic or JSON). @throw IoError.
+/// Reads either form, chosen by content (binary magic or JSON).
+/// @throw IoError (unreadable, malformed, checksum mismatch), DataError (invalid values).
 Signature readSignature(const std::filesystem::path& path);
 
 }  // namespace il::landscape

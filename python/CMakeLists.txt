@@ -55,12 +55,12 @@ endforeach()
 add_custom_target(il_python_files ALL DEPENDS ${IL_PYTHON_COPIED})
 add_dependencies(il_python il_python_files)
 
-# Installed as <prefix>/<libdir>/python3/dist-packages/interaction_landscapes by default
-# (Debian's layout; libdir is lib, or lib/x86_64-linux-gnu for the prefix /usr; put that
-# dist-packages folder on PYTHONPATH), or into IL_PYTHON_INSTALL_DIR, e.g.
-# lib/python3/dist-packages for Debian's /usr/bin/python3 under /usr, or a site-packages.
-set(IL_PYTHON_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/python3/dist-packages" CACHE PATH
-    "Folder (absolute, or relative to the install prefix) that receives the interaction_landscapes package")
+# Installed as <prefix>/lib/python3/dist-packages/interaction_landscapes by default: the
+# folder Debian's /usr/bin/python3 searches under the prefix /usr (under another prefix, put
+# it on PYTHONPATH). Not <libdir>: that is lib/x86_64-linux-gnu under /usr, which Python
+# does not search. IL_PYTHON_INSTALL_DIR sets another folder, e.g. a venv's site-packages.
+set(IL_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
+    "Folder (absolute, or relative to the install prefix) that receives the interaction_landscapes package (a STRING: a PATH given on the command line would be made absolute against the current folder)")
 install(TARGETS il_python LIBRARY DESTINATION ${IL_PYTHON_INSTALL_DIR}/interaction_landscapes
         COMPONENT python)
 install(FILES ${IL_PYTHON_FILES} DESTINATION ${IL_PYTHON_INSTALL_DIR}/interaction_landscapes

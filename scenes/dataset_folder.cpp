@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "il/core/error.h"
+#include "il/core/json.h"
 #include "il/landscape/signature_io.h"
 
 namespace il::scenes {
@@ -23,12 +24,7 @@ DatasetFolder readDatasetFolder(const fs::path& dir) {
   for (std::size_t number = 1; std::getline(in, line); ++number) {
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     const std::string where = indexPath.string() + ":" + std::to_string(number);
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(line);
-    } catch (const nlohmann::json::exception& e) {  // also number overflow
-      throw IoError(where + ": not valid JSON (" + e.what() + ")");
-    }
+    const nlohmann::json j = parseJson(line, where);
     if (!j.is_object()) throw IoError(where + ": must be a JSON object");
     auto text = [&](const char* key) {
       if (!j.contains(key)) throw IoError(where + ": /" + key + " is required");

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include <tbb/global_control.h>
 #include <nlohmann/json.hpp>
@@ -19,6 +20,7 @@
 #include "il/drivers/sph_driver.h"
 #include "il/landscape/field_export.h"
 #include "il/landscape/signature_io.h"
+#include "il/scenes/run_output.h"
 
 namespace il::scenes {
 namespace {
@@ -207,11 +209,15 @@ RunResult runScene(const Scene& scene, const RunOptions& options) {
   const std::uint64_t seed = options.seed.value_or(scene.seed);
   const bool visuals = options.write_visuals && !options.output_dir.empty();
   RunResult result;
+  // Checked before anything runs; the files go to its staging folder until the run is done.
+  std::optional<RunOutput> output;
+  if (!options.output_dir.empty()) output.emplace(options.output_dir);
+  const std::filesystem::path dir = output ? output->staging() : std::filesystem::path();
 
   const TriangleMesh object = scene.object.load();
   FluidDrivers fluids;
-  auto driver = buildDrivers(
-      {scene, object, seed, visuals ? options.output_dir : std::filesystem::path()}, &fluids);
+  auto driver =
+      buildDrivers({scene, object, seed, visuals ? dir : std::filesystem::path()}, &fluids);
   PipelineOptions pipelineOptions;
   pipelineOptions.keep_fields = (visuals && scene.output.fields_vdb) || options.keep_fields;
   pipelineOptions.progress = options.progress;
@@ -233,9 +239,8 @@ RunResult runScene(const Scene& scene, const RunOptions& options) {
   result.samples = recorder.samples().size();
   result.recorder_bytes = recorder.memoryBytes();
 
-  if (!options.output_dir.empty()) {
+  if (output) {
     const auto start = Clock::now();
-    const auto& dir = options.output_dir;
     report(options.progress, "write", 0.0);
     landscape::writeSignatureJson(dir / "signature.sig.json", sig);
     landscape::writeSignatureBinary(dir / "signature.sig", sig);
@@ -267,6 +272,7 @@ RunResult runScene(const Scene& scene, const RunOptions& options) {
                                       {"encode", result.timings.encode},
                                       {"write", result.timings.write}}}};
     writeTextAtomically(dir / "run.json", runJson.dump(2) + "\n");
+    output->publish();
     report(options.progress, "write", 1.0);
   }
   if (options.keep_fields) {

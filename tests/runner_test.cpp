@@ -9,6 +9,7 @@
 #include <tbb/global_control.h>
 
 #include "il/core/atomic_file.h"
+#include "il/core/error.h"
 #include "il/drivers/trajectory_file.h"
 #include "il/landscape/signature_io.h"
 
@@ -132,6 +133,81 @@ TEST(Runner, ReplayOfAWrittenTrajectoryReproducesTheSignature) {
   EXPECT_EQ(a.samples, b.samples);
   EXPECT_EQ(landscape::distance(a.signature, b.signature), 0.0);
   EXPECT_NE(a.signature.scene_hash, b.signature.scene_hash);
+}
+
+// Regression (faults): `-o` naming a file ran the whole simulation before failing; a failed
+// run left a complete-looking signature beside partial files; a rerun left an older run's
+// frames in the same series.
+TEST(RunOutput, TheFolderIsCheckedBeforeAnythingRuns) {
+  std::filesystem::create_directories(kDir);
+  writeTextAtomically(kDir / "a_file", "x");
+  RunOptions options;
+  options.output_dir = kDir / "a_file";
+  try {
+    runScene(quickScene(), options);
+    FAIL() << "ran into a file";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("the output folder is a file"), std::string::npos);
+  }
+}
+
+TEST(RunOutput, ARerunReplacesTheProjectsFilesAndKeepsTheUsers) {
+  const auto dir = kDir / "rerun";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "particles_0");
+  writeTextAtomically(dir / "particles_0" / "fluid_000049.vtk", "an older run's frame");
+  writeTextAtomically(dir / "particles_0" / "my_notes.txt", "the user's");
+  writeTextAtomically(dir / "notes.txt", "the user's");
+  writeTextAtomically(dir / "signature.sig", "an older run's");
+  RunOptions options;
+  options.output_dir = dir;
+  const RunResult r = runScene(quickScene(), options);
+  EXPECT_FALSE(std::filesystem::exists(dir / "particles_0" / "fluid_000049.vtk"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "particles_0" / "my_notes.txt"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "notes.txt"));
+  EXPECT_FALSE(std::filesystem::exists(dir / ".incomplete"));
+  EXPECT_EQ(landscape::signatureToJson(landscape::readSignature(dir / "signature.sig")),
+            landscape::signatureToJson(r.signature));
+}
+
+/// A driver that fails part-way, as a solver that blows up does.
+class FailingDriver : public drivers::MotionDriver {
+ public:
+  ParticleView particles() const override { return {ids_, x_, v_}; }
+  bool finished() const override { return false; }
+  std::string kind() const override { return "failing"; }
+
+ protected:
+  void onAdvance(double) override {
+    if (timeSeconds() > 0.2) throw RuntimeFailure("failing driver: gave up at t = 0.2 s");
+  }
+
+ private:
+  std::vector<ParticleId> ids_{1};
+  std::vector<Vec3f> x_{Vec3f(0, 0, 1)}, v_{Vec3f(1, 0, 0)};
+};
+
+TEST(RunOutput, AFailedRunLeavesTheEarlierCompleteResultAsItWas) {
+  const auto dir = kDir / "failed";
+  std::filesystem::remove_all(dir);
+  RunOptions options;
+  options.output_dir = dir;
+  runScene(quickScene(), options);
+  const std::string signature = readFile(dir / "signature.sig");
+  const std::string run = readFile(dir / "run.json");
+
+  DriverRegistry registry;
+  registry.add("failing", [](ObjectReader&, const DriverLoadContext&) {
+    return DriverFactory(
+        [](const DriverBuildContext&) { return std::make_unique<FailingDriver>(); });
+  });
+  const Scene failing =
+      parseScene(R"({"object": {"mesh": "builtin:chair"}, "drivers": [{"type": "failing"}]})",
+                 kDir / "failing.json", registry);
+  EXPECT_THROW(runScene(failing, options), RuntimeFailure);
+  EXPECT_EQ(readFile(dir / "signature.sig"), signature);
+  EXPECT_EQ(readFile(dir / "run.json"), run);
+  EXPECT_TRUE(std::filesystem::exists(dir / ".incomplete"));  // its partial files, if any
 }
 
 }  // namespace

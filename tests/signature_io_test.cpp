@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "il/core/atomic_file.h"
 #include "il/core/error.h"
@@ -31,7 +32,9 @@ Signature sample() {
     span.active_sensors = 10 + k;
     for (auto& h : span.histograms) {
       h.resize(5);
-      for (auto& v : h) v = rng.uniform();  // arbitrary doubles: must survive bit-exactly
+      double sum = 0.0;
+      for (auto& v : h) sum += (v = rng.uniform());  // arbitrary doubles: survive bit-exactly
+      for (auto& v : h) v /= sum;                    // with unit sum, as the format says
     }
     s.spans.push_back(span);
   }
@@ -98,6 +101,82 @@ TEST(SignatureIo, BadFilesNameTheFileAndPath) {
   std::string bytes = readFile(kDir / "t.sig");
   writeTextAtomically(kDir / "t.sig", bytes.substr(0, bytes.size() - 9));
   EXPECT_THROW(readSignature(kDir / "t.sig"), IoError);
+}
+
+// Regression (hostile input): bit flips in the histograms were accepted, and NaN, inf or
+// negative values loaded (compare of an all-NaN signature printed 0).
+TEST(SignatureIo, BinaryChecksumCatchesAnyChangedByte) {
+  std::filesystem::create_directories(kDir);
+  writeSignatureBinary(kDir / "c.sig", sample());
+  const std::string bytes = readFile(kDir / "c.sig");
+  ASSERT_EQ(bytes[8], 2);  // container version 2: with checksum
+  EXPECT_NO_THROW(readSignature(kDir / "c.sig"));
+  // One bit in the histograms (an ordinary-looking double) and one in the header.
+  for (std::size_t at : {bytes.size() - 8 - 3, std::size_t{20}}) {
+    std::string flipped = bytes;
+    flipped[at] = static_cast<char>(flipped[at] ^ 0x10);
+    writeTextAtomically(kDir / "flipped.sig", flipped);
+    try {
+      readSignature(kDir / "flipped.sig");
+      FAIL() << "a flipped bit at byte " << at << " was accepted";
+    } catch (const IoError& e) {
+      EXPECT_NE(std::string(e.what()).find("checksum mismatch"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(SignatureIo, VersionOneFilesWithoutChecksumAreStillRead) {
+  std::filesystem::create_directories(kDir);
+  writeSignatureBinary(kDir / "v2.sig", sample());
+  std::string v1 = readFile(kDir / "v2.sig");
+  v1.resize(v1.size() - 8);  // what version 1 wrote: no checksum
+  v1[8] = 1;
+  writeTextAtomically(kDir / "v1.sig", v1);
+  expectSame(readSignature(kDir / "v1.sig"), sample());
+  v1[8] = 3;
+  writeTextAtomically(kDir / "v3.sig", v1);
+  EXPECT_THROW(readSignature(kDir / "v3.sig"), IoError);
+}
+
+TEST(SignatureIo, InvalidHistogramsAreRefusedOnLoadAndByDistance) {
+  std::filesystem::create_directories(kDir);
+  // Binary files carry any double (JSON writes NaN as null, a type error on reading).
+  const auto message = [](const Signature& s) {
+    writeSignatureBinary(kDir / "bad.sig", s);
+    try {
+      readSignature(kDir / "bad.sig");
+    } catch (const DataError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  Signature nan = sample();
+  nan.spans[1].histograms[3][2] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(message(nan).find("/spans/1/histograms/vorticity/2 is nan"), std::string::npos)
+      << message(nan);
+  Signature negative = sample();
+  negative.spans[0].histograms[0][0] = -0.5;
+  negative.spans[0].histograms[0][1] += 0.5;
+  EXPECT_NE(message(negative).find("/spans/0/histograms/tensor_magnitude/0 is -0.5"),
+            std::string::npos);
+  writeSignatureJson(kDir / "bad.sig.json", negative);
+  EXPECT_THROW(readSignature(kDir / "bad.sig.json"), DataError);
+  Signature unnormalised = sample();
+  unnormalised.spans[2].histograms[5][0] += 0.25;
+  EXPECT_NE(message(unnormalised).find("/spans/2/histograms/orientation sums to 1.25"),
+            std::string::npos);
+  Signature ghost = sample();
+  ghost.spans[0].active_sensors = 0;
+  EXPECT_NE(message(ghost).find("the span saw no sensor"), std::string::npos);
+
+  // distance() refuses them too, whatever their source.
+  EXPECT_THROW(distance(nan, sample(), {}, 1), DataError);
+  EXPECT_NO_THROW(distance(nan, sample(), {}, 0));  // span 0 is valid
+  Signature allNan = sample();
+  for (auto& span : allNan.spans)
+    for (auto& h : span.histograms)
+      for (auto& v : h) v = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(distance(allNan, sample()), DataError);
 }
 
 }  // namespace

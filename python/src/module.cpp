@@ -5,6 +5,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.h"
+#include "il/core/cpu_features.h"
 #include "il/core/error.h"
 
 namespace il::python {
@@ -120,6 +121,8 @@ PYBIND11_MODULE(_core, m) {
       "Interaction landscapes (Pirk et al., ACM TOG 2017): the compiled core of the "
       "interaction_landscapes package. See docs/python.md.";
   m.attr("__version__") = IL_VERSION;
+  // Before anything else runs: a build for another CPU says so instead of crashing.
+  il::requireCpuSupport();
   il::python::bindErrors(m);
   il::python::bindSignature(m);
   il::python::bindDrivers(m);

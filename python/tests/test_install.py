@@ -31,8 +31,8 @@ def test_installed_package_finds_the_installed_scene_library(tmp_path):
     prefix = tmp_path / "prefix"
     subprocess.run([CMAKE, "--install", BUILD_DIR, "--component", "python", "--prefix", prefix],
                    check=True, capture_output=True)
-    # <prefix>/<libdir>/python3/dist-packages/interaction_landscapes (libdir: lib, or
-    # lib/x86_64-linux-gnu for the prefix /usr)
+    # <prefix>/lib/python3/dist-packages/interaction_landscapes by default (the glob also
+    # finds it where IL_PYTHON_INSTALL_DIR put it under the prefix)
     found = list(prefix.glob("**/python3/dist-packages/interaction_landscapes/_installed.py"))
     assert len(found) == 1, found
     package = found[0].parent
