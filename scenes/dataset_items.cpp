@@ -9,6 +9,7 @@
 
 #include "il/core/atomic_file.h"
 #include "il/core/error.h"
+#include "il/core/folder_lock.h"
 #include "il/core/json.h"
 #include "il/core/mesh_io.h"
 #include "il/scenes/dataset.h"
@@ -241,6 +242,8 @@ DatasetSummary runDataset(const DatasetSpec& spec, const DatasetRunOptions& opti
   const std::vector<DatasetItem> items = datasetItems(spec);
   const fs::path& dir = options.output_dir;
   fs::create_directories(dir);
+  // One writer per folder; the OS releases the lock when this process dies.
+  const FolderLock lock(dir, "landscape dataset");
 
   const Json m = manifest(spec, templates, items.size(), options.shard);
   const fs::path manifestPath = dir / "dataset.json";
@@ -328,6 +331,10 @@ DatasetSummary mergeDatasets(const std::vector<fs::path>& shards, const fs::path
     if (!fs::exists(s / "dataset.json")) {
       throw IoError(s.string() + ": not a dataset folder (no dataset.json)");
     }
+    if (const auto who = FolderLock::holder(s)) {
+      throw ConfigError("merge: " + s.string() + " is still being written by " + *who +
+                        "; merge it when that run has finished");
+    }
     manifests.push_back(readJson(s / "dataset.json"));
   }
   const Json first = identity(manifests[0]);
@@ -395,6 +402,8 @@ DatasetSummary mergeDatasets(const std::vector<fs::path>& shards, const fs::path
   if (fs::exists(output / "dataset.json")) {
     throw ConfigError("merge: " + output.string() + " already holds a dataset");
   }
+  fs::create_directories(output);
+  const FolderLock lock(output, "landscape dataset merge");
 
   DatasetSummary summary;
   std::vector<Json> index, timings;
@@ -431,7 +440,6 @@ DatasetSummary mergeDatasets(const std::vector<fs::path>& shards, const fs::path
   }
   Json m = manifests[byIndex[0]];
   m["shard"] = {{"index", 0}, {"count", 1}};
-  fs::create_directories(output);
   writeJsonLines(output / "index.jsonl", index);
   writeJsonLines(output / "timings.jsonl", timings);
   writeTextAtomically(output / "dataset.json", m.dump(2) + "\n");

@@ -13,6 +13,7 @@
 
 #include "il/core/atomic_file.h"
 #include "il/core/error.h"
+#include "il/core/folder_lock.h"
 #include "il/scenes/procedural.h"
 
 namespace il::scenes {
@@ -246,6 +247,31 @@ TEST(Dataset, MergeOfShardsEqualsUnshardedRun) {
   DatasetSpec other = spec;
   other.seed = 12;
   EXPECT_THROW(run(other, a, {0, 2}), ConfigError);
+}
+
+// Regression (faults): two processes on one folder corrupted it. The second one is refused,
+// naming the first; merge refuses a shard that is still being written.
+TEST(Dataset, AFolderInUseIsRefused) {
+  const fs::path dir = kDir / "in_use";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const DatasetSpec spec = smallSpec();
+  {
+    const FolderLock other(dir, "landscape dataset");
+    try {
+      run(spec, dir);
+      ADD_FAILURE() << "ran in a folder in use";
+    } catch (const IoError& e) {
+      EXPECT_NE(std::string(e.what()).find("in use by landscape dataset (pid"), std::string::npos)
+          << e.what();
+    }
+    EXPECT_FALSE(fs::exists(dir / "dataset.json"));  // nothing written
+  }
+  const fs::path& ref = referenceRun();
+  {
+    const FolderLock writer(ref, "landscape dataset");
+    EXPECT_THROW(mergeDatasets({ref}, kDir / "merged_in_use"), ConfigError);
+  }
 }
 
 TEST(Dataset, MissingAndBrokenObjectsAreFailedItems) {
