@@ -1,9 +1,11 @@
 // `landscape retrieve`, `embed` and `predict`: the analysis of a dataset folder
 // (docs/dataset_format.md; what they write is in docs/analysis.md).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -199,10 +201,30 @@ std::vector<analysis::PrCurve> prCurves(const analysis::RetrievalEvaluation& r) 
   return curves;
 }
 
+/// Why the items do not form two labelled classes or more, or "" when they do. Retrieval
+/// figures, prediction accuracy and class ratios compare classes: without labels they would
+/// print "mAP 1" or nan.
+std::string missingClasses(const DatasetFolder& ds) {
+  const auto unlabelled = std::count(ds.labels.begin(), ds.labels.end(), std::string());
+  const std::set<std::string> classes(ds.labels.begin(), ds.labels.end());
+  const std::size_t named = classes.size() - (unlabelled > 0 ? 1 : 0);
+  if (unlabelled == 0 && named >= 2) return "";
+  return std::to_string(unlabelled) + " of " + std::to_string(ds.labels.size()) +
+         " items have no label and " + std::to_string(named) + " classes are named";
+}
+
+void requireClasses(const DatasetFolder& ds, const std::string& what) {
+  if (const std::string why = missingClasses(ds); !why.empty()) {
+    throw ConfigError(ds.dir.string() + ": " + what + " needs at least two labelled classes; " +
+                      why + " (give labels in the spec or with --labels, docs/dataset_format.md)");
+  }
+}
+
 void retrieve(const AnalysisArgs& a, const CommonOptions& common) {
   if (!a.query.empty() && a.fit) throw ConfigError("--query and --fit-weights exclude each other");
   const DatasetFolder ds = scenes::readDatasetFolder(a.dataset);
   if (!a.query.empty()) return printQuery(ds, a, common);
+  requireClasses(ds, a.fit ? "weight fitting" : "retrieval evaluation");
   if (a.fit) return fitWeights(ds, a, common);
   const fs::path out = outputDir(a);
   const DistanceMatrix d = datasetDistances(ds, a, common);
@@ -246,7 +268,9 @@ void embed(const AnalysisArgs& a, const CommonOptions& common) {
   const fs::path out = outputDir(a);
   const DistanceMatrix d = datasetDistances(ds, a, common);
   const auto e = analysis::classicalMds(d, 2);
-  const auto ratios = analysis::classDistanceRatios(d, ds.labels);
+  const bool classes = missingClasses(ds).empty();  // the embedding needs none; the ratios do
+  const auto ratios =
+      classes ? analysis::classDistanceRatios(d, ds.labels) : analysis::DistanceRatios{};
   std::ostringstream emb, dist, ratio, eig;
   emb << "item,label,x,y\n";
   dist << "item";
@@ -265,7 +289,7 @@ void embed(const AnalysisArgs& a, const CommonOptions& common) {
           << num(c.external_mean) << "," << num(c.ratio) << "\n";
   };
   for (const auto& c : ratios.classes) ratioRow(c);
-  ratioRow(ratios.overall);
+  if (classes) ratioRow(ratios.overall);
   eig << "index,eigenvalue\n";
   for (std::size_t k = 0; k < e.eigenvalues.size(); ++k)
     eig << k << "," << num(e.eigenvalues[k]) << "\n";
@@ -281,13 +305,17 @@ void embed(const AnalysisArgs& a, const CommonOptions& common) {
   std::printf("MDS: 2 axes show %.1f %% of the eigenvalue mass (eigenvalues %.4g, %.4g)\n",
               100.0 * e.explained, e.eigenvalues[0],
               e.eigenvalues.size() > 1 ? e.eigenvalues[1] : 0.0);
-  std::printf("class                 internal   external   external/internal\n");
-  auto print = [](const analysis::ClassDistanceRatio& c) {
-    std::printf("  %-18s  %.6f   %.6f   %s\n", c.label.c_str(), c.internal_mean, c.external_mean,
-                num(c.ratio).c_str());
-  };
-  for (const auto& c : ratios.classes) print(c);
-  print(ratios.overall);
+  if (classes) {
+    std::printf("class                 internal   external   external/internal\n");
+    auto print = [](const analysis::ClassDistanceRatio& c) {
+      std::printf("  %-18s  %.6f   %.6f   %s\n", c.label.c_str(), c.internal_mean, c.external_mean,
+                  num(c.ratio).c_str());
+    };
+    for (const auto& c : ratios.classes) print(c);
+    print(ratios.overall);
+  } else {
+    std::printf("class ratios: not computed, the items are not labelled in two classes or more\n");
+  }
   std::printf("wrote %s\n", out.string().c_str());
 }
 
@@ -296,6 +324,7 @@ void predict(const AnalysisArgs& a, const CommonOptions& common) {
     throw ConfigError("predict works on signature prefixes; --descriptor must be signature");
   }
   const DatasetFolder ds = scenes::readDatasetFolder(a.dataset);
+  requireClasses(ds, "prediction");
   const fs::path out = outputDir(a);
   const auto sigs = scenes::readDatasetSignatures(ds);
   analysis::PredictionOptions o;

@@ -27,11 +27,12 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
 endif()
 foreach(variant ${IL_GRID_VARIANTS})
   set(name sph_neighbor_grid_${variant}_test)
-  add_executable(${name} sph_neighbor_grid_test.cpp ${PROJECT_SOURCE_DIR}/sph/neighbor_grid.cpp)
+  add_executable(${name} sph_neighbor_grid_test.cpp ${PROJECT_SOURCE_DIR}/sph/neighbor_grid.cpp
+                         ${PROJECT_SOURCE_DIR}/core/error.cpp)
   target_include_directories(${name} PRIVATE ${IL_BUILD_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${IL_WARNINGS})
-  # Only header parts of core are used, so il::core (and with it il_flags) is not linked:
-  # the SSE2 variant gets baseline flags alone.
+  # Only error.cpp and header parts of core are used, so il::core (and with it il_flags) is
+  # not linked: the SSE2 variant gets baseline flags alone.
   if(variant STREQUAL "scalar")
     target_compile_definitions(${name} PRIVATE IL_NO_SIMD)
     target_link_libraries(${name} PRIVATE il_flags)

@@ -95,6 +95,14 @@ for f in embedding.csv embedding.svg distances.svg class_ratio.csv; do check "em
 check "predict exits 0" test $? -eq 0
 for f in predict.csv predict.svg; do check "predict writes $f" test -s "$out/pred/$f"; done
 expect_error "retrieve of a folder without index" "index.jsonl" retrieve "$out/sal"
+# One class only: retrieval and prediction figures would be meaningless (mAP 1), so they are
+# refused saying what is missing; the embedding is made without class ratios.
+"$bin" dataset --scene sweep_chair --objects 'builtin:chair?seed=1' --objects 'builtin:chair?seed=2' -o "$out/ds1" -q > /dev/null 2>&1
+expect_error "retrieve of one class" "needs at least two labelled classes; 0 of 2 items have no label and 1 classes are named" retrieve "$out/ds1"
+expect_error "predict of one class" "prediction needs at least two labelled classes" predict "$out/ds1"
+"$bin" embed "$out/ds1" -o "$out/emb1" > "$out/emb1.txt" 2>&1
+check "embed of one class exits 0" test $? -eq 0
+check "embed of one class says the ratios are not computed" grep -q "class ratios: not computed" "$out/emb1.txt"
 expect_error "bad shard" "--shard" dataset --scene sweep_chair --objects builtin:box --shard 2/2 -o "$out/x"
 
 # Two shards merged give the unsharded index byte for byte.
