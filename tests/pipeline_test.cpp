@@ -83,12 +83,8 @@ constexpr const char* kScene = R"({
                  "encoder": { "field_resolution": 4, "bins": 12, "time_spans": 4 } }
 })";
 
-TEST(Pipeline, HandBuiltRunEqualsSceneFileRunBitForBit) {
-  const Scene scene = parseScene(kScene, "swirl_cup.json", swirlRegistry());
-  const RunResult fromFile = runScene(scene, {});
-
-  // The same run assembled in code: the object, the settings, the driver and the identity.
-  const TriangleMesh object = builtinMesh("cup");
+/// kScene's settings, assembled in code.
+LandscapeSettings sceneSettings() {
   LandscapeSettings settings;
   settings.interaction_space.margin = 0.3;
   settings.sensors.sample_distance = 0.03;
@@ -98,6 +94,16 @@ TEST(Pipeline, HandBuiltRunEqualsSceneFileRunBitForBit) {
   settings.encoder.field_resolution = 4;
   settings.encoder.bins = 12;
   settings.encoder.time_spans = 4;
+  return settings;
+}
+
+TEST(Pipeline, HandBuiltRunEqualsSceneFileRunBitForBit) {
+  const Scene scene = parseScene(kScene, "swirl_cup.json", swirlRegistry());
+  const RunResult fromFile = runScene(scene, {});
+
+  // The same run assembled in code: the object, the settings, the driver and the identity.
+  const TriangleMesh object = builtinMesh("cup");
+  const LandscapeSettings settings = sceneSettings();
   SwirlDriver driver(800, 2.5, driverSeed(5, 0));
   const PipelineResult byHand = runPipeline(object, settings, driver, {scene.name, scene.hash, 5});
 
@@ -106,11 +112,7 @@ TEST(Pipeline, HandBuiltRunEqualsSceneFileRunBitForBit) {
 }
 
 TEST(Pipeline, ProvenanceIsTheRunsOwn) {
-  LandscapeSettings settings;
-  settings.interaction_space.margin = 0.3;
-  settings.sensors.sample_distance = 0.03;
-  settings.sensors.max_depth = 7;
-  settings.capture.dt_seconds = 0.02;
+  LandscapeSettings settings = sceneSettings();
   settings.capture.duration_seconds = 0.4;
   settings.encoder.time_spans = 2;
   SwirlDriver driver(300, 1.0, 9);
