@@ -66,9 +66,13 @@ void expectSameFrame(const TrajectoryFrame& a, const TrajectoryFrame& b) {
   EXPECT_EQ(std::memcmp(&a.time_seconds, &b.time_seconds, sizeof(double)), 0);
   EXPECT_EQ(a.ids, b.ids);
   ASSERT_EQ(a.positions.size(), b.positions.size());
-  // Bit-exact: compare the raw floats, not with a tolerance.
-  EXPECT_EQ(std::memcmp(a.positions.data(), b.positions.data(), a.positions.size() * 12), 0);
-  EXPECT_EQ(std::memcmp(a.velocities.data(), b.velocities.data(), a.velocities.size() * 12), 0);
+  ASSERT_EQ(a.velocities.size(), b.velocities.size());
+  // Bit-exact: compare the raw floats, not with a tolerance. An empty frame's data() may be
+  // null, and memcmp of a null pointer is undefined even for 0 bytes (UBSan's nonnull-attribute).
+  EXPECT_TRUE(a.positions.empty() ||
+              std::memcmp(a.positions.data(), b.positions.data(), a.positions.size() * 12) == 0);
+  EXPECT_TRUE(a.velocities.empty() ||
+              std::memcmp(a.velocities.data(), b.velocities.data(), a.velocities.size() * 12) == 0);
 }
 
 /// Builds a file byte by byte from the documented layout, independently of the writer.
