@@ -24,7 +24,11 @@ std::string minimalScene(const std::string& objectMesh = "builtin:chair") {
 /// Expects `text` to fail to parse with the given exception type and message fragment.
 template <typename E>
 void expectError(const std::string& text, const std::string& needle) {
-  const auto path = kDir / "bad.json";
+  // One file per test: ctest runs the tests of this file as parallel processes (-j2), and a
+  // shared bad.json was rewritten by one test while another was reading it.
+  const auto path =
+      kDir /
+      (std::string(testing::UnitTest::GetInstance()->current_test_info()->name()) + "/bad.json");
   writeTextAtomically(path, text);
   try {
     loadScene(path);
