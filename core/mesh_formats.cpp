@@ -313,6 +313,12 @@ PolygonSoup readPly(const std::filesystem::path& path) {
     } else if (tokens[0] == "element" && tokens.size() == 3) {
       const std::optional<double> count = parseNumber(tokens[2]);
       if (!count || *count < 0 || *count != std::floor(*count)) throw bad("bad element count");
+      // An item with a property takes at least a byte: a larger count cannot be in the file,
+      // and 1e30 would not even convert to an integer (undefined behaviour).
+      if (*count > static_cast<double>(data.size())) {
+        throw bad("element count " + std::string(tokens[2]) + " exceeds what the file's " +
+                  std::to_string(data.size()) + " bytes can hold");
+      }
       elements.push_back({std::string(tokens[1]), static_cast<std::uint64_t>(*count), {}});
     } else if (tokens[0] == "property" && !elements.empty() && tokens.size() >= 3) {
       PlyProperty property;
@@ -516,7 +522,9 @@ PolygonSoup readOff(const std::filesystem::path& path) {
   for (std::size_t f = 0; f < static_cast<std::size_t>(*nf); ++f) {
     if (!nextTokens()) throw IoError(source + ": file ends early in face " + std::to_string(f));
     const std::optional<double> n = parseNumber(tokens[0]);
-    if (!n || *n < 0 || *n + 1 > static_cast<double>(tokens.size())) {
+    // NaN passes every comparison false: it must fail the whole-number test, not reach the
+    // integer conversion below (undefined behaviour, then reads past the tokens).
+    if (!n || !(*n >= 0) || *n != std::floor(*n) || *n + 1 > static_cast<double>(tokens.size())) {
       throw IoError(where() + ": face size does not match its indices");
     }
     polygon.clear();

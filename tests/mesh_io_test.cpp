@@ -407,6 +407,28 @@ TEST(LoadMeshErrors, TruncatedOrOverlongFilesFail) {
       "cannot parse 'x' in face 0");
 }
 
+// Found by tests/fuzz (ply_fuzz, off_fuzz; corpus files ply/crash_huge_element_count.ply,
+// off/crash_nan_face_size.off): a count no integer can hold was converted to one anyway
+// (undefined behaviour), and a NaN face size passed every check and read past the tokens.
+TEST(LoadMeshErrors, CountsBeyondTheFileOrNanAreErrors) {
+  const std::string body = "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  const std::string header = asciiPlyHeader(3, 1);
+  std::string huge = header;
+  huge.replace(huge.find("vertex 3"), 8, "vertex 41e30");
+  expectError<IoError>(writeFile("huge_count.ply", huge + body),
+                       "element count 41e30 exceeds what the file's");
+  // An element without properties takes no bytes, so its count bounded no loop either.
+  std::string empty = header;
+  empty.replace(empty.find("element face"), 12, "element junk 1000000000000\nelement face");
+  expectError<IoError>(writeFile("huge_empty_element.ply", empty + body),
+                       "element count 1000000000000 exceeds");
+  for (const char* size : {"nan", "-nan", "2.5", "-1"}) {
+    expectError<IoError>(writeFile("bad_face_size.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n" +
+                                                            std::string(size) + " 0 1 2\n"),
+                         "face size does not match");
+  }
+}
+
 TEST(SavePly, RoundTripWithScalarsAndColours) {
   TriangleMesh mesh;
   mesh.vertices = kSoupVertices;
