@@ -305,6 +305,19 @@ std::vector<DatasetObject> expandObjects(const std::string& argument, const fs::
   return out;
 }
 
+namespace {
+
+/// Labels find their objects by canonical path (symlinks resolved as far as the path
+/// exists). A path the system refuses (a name longer than NAME_MAX) keeps its lexical form,
+/// so that it names no object instead of escaping as a std::filesystem::filesystem_error.
+std::string labelKey(const fs::path& path) {
+  std::error_code ec;
+  const fs::path canonical = fs::weakly_canonical(path, ec);
+  return (ec ? path.lexically_normal() : canonical).generic_string();
+}
+
+}  // namespace
+
 std::size_t applyLabels(const fs::path& csv, std::vector<DatasetObject>& objects) {
   const std::string text = readFile(csv);
   const fs::path dir = fs::absolute(csv).parent_path();
@@ -328,8 +341,7 @@ std::size_t applyLabels(const fs::path& csv, std::vector<DatasetObject>& objects
     }
     if (fields[0].empty()) throw ConfigError(where + ": the object field is empty");
     if (fields[1].empty()) throw ConfigError(where + ": the label of '" + fields[0] + "' is empty");
-    const std::string key =
-        isBuiltin(fields[0]) ? fields[0] : fs::weakly_canonical(dir / fields[0]).generic_string();
+    const std::string key = isBuiltin(fields[0]) ? fields[0] : labelKey(dir / fields[0]);
     const auto [it, inserted] = labels.emplace(key, std::make_pair(fields[1], number));
     if (!inserted && it->second.first != fields[1]) {
       throw ConfigError(where + ": '" + fields[0] + "' is labelled '" + fields[1] + "' but line " +
@@ -338,8 +350,7 @@ std::size_t applyLabels(const fs::path& csv, std::vector<DatasetObject>& objects
   }
   std::set<std::string> used;
   for (DatasetObject& o : objects) {
-    const std::string key =
-        isBuiltin(o.object) ? o.object : fs::weakly_canonical(o.resolved).generic_string();
+    const std::string key = isBuiltin(o.object) ? o.object : labelKey(o.resolved);
     const auto it = labels.find(key);
     if (it == labels.end()) continue;
     o.label = it->second.first;
@@ -409,7 +420,8 @@ Scene itemScene(const Scene& templ, const DatasetSpec& spec, const DatasetObject
   if (isBuiltin(object.object)) {
     content.update(object.object);
   } else {
-    if (!fs::exists(object.resolved)) {
+    std::error_code ec;  // a name the system refuses (too long) is a missing file
+    if (!fs::exists(object.resolved, ec)) {
       throw IoError(object.resolved.string() + ": no such object file");
     }
     content.updateFile(object.resolved);
@@ -433,7 +445,8 @@ Scene itemScene(const Scene& templ, const DatasetSpec& spec, const DatasetObject
 }
 
 DatasetSpec loadDatasetSpec(const fs::path& path) {
-  if (!fs::exists(path)) throw IoError(path.string() + ": no such dataset spec file");
+  std::error_code ec;  // a name the system refuses (too long) is a missing file
+  if (!fs::exists(path, ec)) throw IoError(path.string() + ": no such dataset spec file");
   const std::string file = path.string();
   const nlohmann::json j = parseJson(readFile(path), file);
   const fs::path dir = fs::absolute(path).parent_path();
@@ -445,8 +458,8 @@ DatasetSpec loadDatasetSpec(const fs::path& path) {
   std::string description;  // for readers of the file only
   root.optional("description", description);
   const auto resolveTemplate = [&](const std::string& templ) {
-    return fs::exists(dir / templ) ? fs::absolute(dir / templ).lexically_normal()
-                                   : fs::absolute(resolveScenePath(templ)).lexically_normal();
+    return fs::exists(dir / templ, ec) ? fs::absolute(dir / templ).lexically_normal()
+                                       : fs::absolute(resolveScenePath(templ)).lexically_normal();
   };
   spec.template_scene = resolveTemplate(root.required<std::string>("template"));
   root.optional("seed", spec.seed);

@@ -75,8 +75,10 @@ void readMesh(ObjectReader& r, MeshSpec& m, const std::filesystem::path& sceneDi
   } else {
     m.resolved = std::filesystem::absolute(sceneDir / m.mesh).lexically_normal();
     // Checked here, where the JSON path is known (a boundary's or stirrer's mesh would
-    // otherwise fail later, named by its file alone).
-    if (!std::filesystem::is_regular_file(m.resolved))
+    // otherwise fail later, named by its file alone). The error_code overload: a path the
+    // system refuses (a name longer than NAME_MAX) is a missing file, not a filesystem_error.
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(m.resolved, ec))
       throw IoError(file + ": " + r.childPath("mesh") + ": " + m.resolved.string() +
                     ": no such file");
   }
@@ -444,7 +446,8 @@ Scene parseScene(const std::string& text, const std::filesystem::path& source,
 }
 
 Scene loadScene(const std::filesystem::path& path, const DriverRegistry& drivers) {
-  if (!std::filesystem::exists(path)) throw IoError(path.string() + ": no such scene file");
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw IoError(path.string() + ": no such scene file");
   return parseScene(readFile(path), path, drivers);
 }
 
@@ -463,9 +466,10 @@ std::filesystem::path sceneLibraryDir() {
 }
 
 std::filesystem::path resolveScenePath(const std::string& nameOrPath) {
-  if (std::filesystem::exists(nameOrPath)) return nameOrPath;
+  std::error_code ec;  // a name the system refuses (too long) is no scene, not a throw
+  if (std::filesystem::exists(nameOrPath, ec)) return nameOrPath;
   const auto library = sceneLibraryDir() / (nameOrPath + ".json");
-  if (!nameOrPath.ends_with(".json") && std::filesystem::exists(library)) return library;
+  if (!nameOrPath.ends_with(".json") && std::filesystem::exists(library, ec)) return library;
   throw IoError(nameOrPath + ": no such scene file or library scene (library: " +
                 sceneLibraryDir().string() + ")");
 }

@@ -110,7 +110,8 @@ void readSkinnedDriver(ObjectReader& r, DriverSpec& d, const std::filesystem::pa
   if (r.has("file")) {
     d.file =
         std::filesystem::absolute(sceneDir / r.required<std::string>("file")).lexically_normal();
-    if (!std::filesystem::is_regular_file(d.file)) {
+    std::error_code ec;  // a name the system refuses (too long) is a missing file
+    if (!std::filesystem::is_regular_file(d.file, ec)) {
       r.fail("file", "names a missing file '" + d.file.string() + "'");
     }
     if (r.has("clip")) {

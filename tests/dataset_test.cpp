@@ -167,6 +167,17 @@ TEST(DatasetLabels, CsvAppliesAndMalformedFilesNameTheLine) {
   expectError("\"m/a.obj,holder\n", "bad.csv:1: unterminated");
   expectError("m/a.obj,holder\n./m/a.obj,shedder\n", "bad.csv:2:");
   EXPECT_THROW(applyLabels(root / "missing.csv", objects), IoError);
+
+  // Found by tests/fuzz (labels_fuzz; corpus labels/crash_name_too_long.csv): a name longer
+  // than NAME_MAX made weakly_canonical throw std::filesystem::filesystem_error. Such a row
+  // names no object, like any other path that is not in the list.
+  const std::string tooLong(300, 'a');
+  writeText(root / "long.csv", "m/a.obj,holder\n" + tooLong + ".obj,x\nm/" + tooLong + "/b,y\n");
+  EXPECT_EQ(applyLabels(root / "long.csv", objects), 2u);
+  EXPECT_EQ(objects[0].label, "holder");
+  auto longObject = expandObjects(tooLong + ".obj", root);
+  EXPECT_EQ(applyLabels(root / "long.csv", longObject), 2u);
+  EXPECT_EQ(longObject[0].label, "x");
 }
 
 TEST(Dataset, ItemsOrderIdsAndSeeds) {
@@ -344,6 +355,19 @@ TEST(Dataset, SpecFileWithGlobLabelsAndVariantGenerators) {
   writeText(root / "bad_spec.json", R"({ "template": "template.json", "objects": ["builtin:box"],
   "colour": 1 })");
   EXPECT_THROW(loadDatasetSpec(root / "bad_spec.json"), ConfigError);
+
+  // Found by tests/fuzz (dataset_spec_fuzz; corpus dataset_spec/crash_name_too_long*.json): a
+  // name longer than NAME_MAX made std::filesystem throw filesystem_error out of the reader.
+  const std::string tooLong(300, 'a');
+  writeText(root / "bad_spec.json",
+            R"({ "template": ")" + tooLong + R"(", "objects": ["builtin:box"] })");
+  EXPECT_THROW(loadDatasetSpec(root / "bad_spec.json"), IoError);
+  EXPECT_THROW(loadDatasetSpec(root / (tooLong + ".json")), IoError);
+  writeText(root / "long_object.json",
+            R"({ "template": "template.json", "objects": [")" + tooLong + R"(.obj"] })");
+  const DatasetSpec longSpec = loadDatasetSpec(root / "long_object.json");
+  ASSERT_EQ(longSpec.objects.size(), 1u);
+  EXPECT_THROW(itemScene(templ, longSpec, longSpec.objects[0], Arrangement{}), IoError);
 }
 
 /// A second template for mixed datasets: the ball sweeps the other way, low and slow.

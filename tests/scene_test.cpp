@@ -133,6 +133,19 @@ TEST(Scene, MissingEmptyAndNanMeshesGiveTheirErrors) {
   expectError<ConfigError>(minimalScene("builtin:teapot"), "/object/mesh names unknown builtin");
 }
 
+// Found by tests/fuzz (scene_fuzz; corpus scene/crash_name_too_long*.json): a file name
+// longer than NAME_MAX made std::filesystem throw its own filesystem_error out of the reader.
+TEST(Scene, NamesTooLongForTheSystemAreMissingFiles) {
+  const std::string tooLong(300, 'a');
+  expectError<IoError>(minimalScene(tooLong + ".obj"), tooLong + ".obj: no such file");
+  expectError<ConfigError>(R"({ "object": { "mesh": "builtin:chair" },
+                                "drivers": [ { "type": "skinned", "file": ")" +
+                               tooLong + R"(.bvh" } ] })",
+                           "/drivers/0/file names a missing file");
+  EXPECT_THROW(loadScene(kDir / (tooLong + ".json")), IoError);
+  EXPECT_THROW(resolveScenePath(tooLong), IoError);
+}
+
 TEST(Scene, HashChangesWithTheMeshFileContents) {
   writeTextAtomically(kDir / "tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
   writeTextAtomically(kDir / "tri.json", minimalScene("tri.obj"));
