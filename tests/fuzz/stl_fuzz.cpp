@@ -1,0 +1,6 @@
+// libFuzzer target: the STL reader behind il::loadMesh (core/mesh_format_stl.cpp).
+#include "mesh_fuzz.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  return il::fuzz::fuzzMeshFile(data, size, ".stl");
+}
