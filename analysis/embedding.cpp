@@ -6,6 +6,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "il/analysis/retrieval.h"
 #include "il/core/error.h"
 
 namespace il::analysis {
@@ -73,6 +74,7 @@ DistanceRatios classDistanceRatios(const DistanceMatrix& d, std::span<const std:
     throw DataError("class ratios: " + std::to_string(labels.size()) + " labels for " +
                     std::to_string(d.size()) + " items");
   }
+  requireLabelledClasses(labels, "class ratios");
   std::map<std::string, std::size_t> index;
   for (const auto& l : labels) {
     if (!l.empty()) index.emplace(l, 0);

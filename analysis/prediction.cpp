@@ -79,6 +79,7 @@ std::vector<SpanPredictionResult> evaluatePrediction(
     throw DataError("prediction: " + std::to_string(labels.size()) + " labels for " +
                     std::to_string(signatures.size()) + " signatures");
   }
+  requireLabelledClasses(labels, "prediction");
   std::vector<SpanPredictionResult> out;
   const std::vector<DistanceMatrix> perSpan =
       spanDistanceMatrices(signatures, options.weights, names);

@@ -5,6 +5,8 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <set>
+#include <string_view>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -77,6 +79,24 @@ QueryEvaluation evaluateQuery(const DistanceMatrix& d, std::size_t query,
   return q;
 }
 
+void requireLabelledClasses(std::span<const std::string> labels, const std::string& what) {
+  std::set<std::string_view> classes;
+  std::size_t unlabelled = 0;
+  for (const std::string& l : labels) {
+    if (l.empty()) {
+      ++unlabelled;
+    } else {
+      classes.insert(l);
+    }
+  }
+  if (classes.size() >= 2) return;
+  throw DataError(what + " needs items of at least two labelled classes; " +
+                  std::to_string(labels.size()) + " items, " + std::to_string(unlabelled) +
+                  " without a label, " + std::to_string(classes.size()) +
+                  (classes.size() == 1 ? " class ('" + std::string(*classes.begin()) + "')"
+                                       : std::string(" classes")));
+}
+
 RetrievalEvaluation evaluateRetrieval(const DistanceMatrix& d, std::span<const std::string> labels,
                                       const RetrievalOptions& options) {
   options.validate();
@@ -84,6 +104,7 @@ RetrievalEvaluation evaluateRetrieval(const DistanceMatrix& d, std::span<const s
     throw DataError("retrieval: " + std::to_string(labels.size()) + " labels for " +
                     std::to_string(d.size()) + " items");
   }
+  requireLabelledClasses(labels, "retrieval");
   const std::size_t n = d.size(), levels = options.recall_levels.size();
   std::map<std::string, std::size_t> classIndex;
   for (const auto& l : labels) {

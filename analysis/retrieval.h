@@ -71,6 +71,13 @@ struct RetrievalEvaluation {
 
 /// @brief Every item as a query against all others (leave-one-out retrieval).
 /// @throw DataError when labels.size() != d.size().
+/// @brief Throws DataError unless `labels` name at least two classes ("" is unlabelled).
+/// Retrieval, class ratios, prediction and weight fitting compare classes: with one class
+/// every item is relevant to every query (mAP 1), with none nothing is (nan). `what` starts
+/// the message ("retrieval").
+void requireLabelledClasses(std::span<const std::string> labels, const std::string& what);
+
+/// @throw DataError as requireLabelledClasses, or when labels and matrix differ in size.
 RetrievalEvaluation evaluateRetrieval(const DistanceMatrix& d, std::span<const std::string> labels,
                                       const RetrievalOptions& options = {});
 

@@ -96,6 +96,7 @@ WeightFitResult fitWeights(
     throw DataError("fit weights: " + std::to_string(labels.size()) + " labels for " +
                     std::to_string(perAttribute[0].size()) + " items");
   }
+  requireLabelledClasses(labels, "fit weights");
   WeightFitResult r;
   r.initial = options.initial;
   r.split = splitByClass(labels, options.train_fraction, options.seed);

@@ -115,17 +115,38 @@ bool onlyBlanks(std::string_view text) {
 // ---------------------------------------------------------------------------------------
 // OBJ
 
+/// A face corner's vertex index ("7", "-2", "7/1/3", "7//3") must be a nonzero integer
+/// that fits tinyobjloader's int: it reads the digits with atoi, so 4294967295 wrapped to
+/// -1 and silently named the last vertex, and 0 is no vertex at all.
+void checkObjFaceCorner(std::string_view corner, const std::string& where) {
+  const std::string_view digits = corner.substr(0, corner.find('/'));
+  const std::optional<double> value = parseNumber(digits);
+  if (!value || *value != std::floor(*value)) {
+    throw IoError(where + ": cannot parse face index '" + std::string(corner) + "'");
+  }
+  if (*value == 0.0 || std::abs(*value) > static_cast<double>(std::numeric_limits<std::int32_t>::max())) {
+    throw DataError(where + ": face index " + std::string(digits) +
+                    " is out of range (1 to 2147483647, or negative for relative indices)");
+  }
+}
+
 /// tinyobjloader turns a coordinate it cannot parse ("nan", "1,5", "zero") into 0 without
 /// a word, which would hide exactly the corrupt input validate() exists to catch; the
-/// vertex lines are checked here first.
-void checkObjVertexLines(std::string_view text, const std::string& source) {
+/// vertex lines (and the face indices, checkObjFaceCorner) are checked here first.
+void checkObjLines(std::string_view text, const std::string& source) {
   LineReader lines(text);
   std::string_view line;
   std::vector<std::string_view> tokens;
   std::size_t vertex = 0;
   while (lines.next(line)) {
     splitTokens(line, tokens);
-    if (tokens.empty() || tokens[0] != "v") continue;
+    if (tokens.empty()) continue;
+    if (tokens[0] == "f") {
+      const std::string where = source + ":" + std::to_string(lines.number());
+      for (std::size_t i = 1; i < tokens.size(); ++i) checkObjFaceCorner(tokens[i], where);
+      continue;
+    }
+    if (tokens[0] != "v") continue;
     const std::string where = source + ":" + std::to_string(lines.number());
     if (tokens.size() < 4) throw IoError(where + ": vertex has fewer than 3 coordinates");
     for (std::size_t axis = 1; axis <= 3; ++axis) {
@@ -149,7 +170,7 @@ void checkObjVertexLines(std::string_view text, const std::string& source) {
 PolygonSoup readObj(const std::filesystem::path& path) {
   const std::string source = path.string();
   const std::string text = readFile(path);
-  checkObjVertexLines(text, source);
+  checkObjLines(text, source);
 
   // triangulate = false: tinyobjloader's own triangulation skips quads with an invalid index
   // and its ear clipper can give up on degenerate polygons, both silently. We fan-triangulate

@@ -6,7 +6,9 @@
 #include <sstream>
 
 #include "il/core/error.h"
+#include "il/sph/boundary.h"
 #include "il/sph/fluid_fill.h"
+#include "il/sph/memory_budget.h"
 #include "il/sph/particle_vtk.h"
 
 namespace il::drivers {
@@ -110,6 +112,7 @@ SphDriver::SphDriver(SphDriverSettings settings, std::vector<SphBoundaryMesh> bo
   settings_.validate("/driver");
   if (stirrerMesh.has_value() != !settings_.stirrer_keyframes.empty())
     throw ConfigError("/driver/stirrer: a stirrer needs both a mesh and keyframes");
+  requireSceneMemory(boundaries, stirrerMesh);
   solver_ = std::make_unique<sph::Solver>(settings_.solver);
   flow_ = std::make_unique<sph::FlowControl>();
   sph::Solver& s = *solver_;
@@ -191,6 +194,28 @@ void SphDriver::onAdvance(double dt) {
   }
   updateTracked();
   writeDueFrames();
+}
+
+void SphDriver::requireSceneMemory(const std::vector<SphBoundaryMesh>& boundaries,
+                                   const std::optional<TriangleMesh>& stirrerMesh) const {
+  // The solver checks each piece as it is added; this checks the whole scene first, so that
+  // a fluid that cannot fit is refused at once, not after minutes of sampling the walls.
+  // Upper bounds: the blocks and the tunnel as full lattices (sites near solids are left
+  // out later); the tunnel's walls as its interior's surface.
+  const double r = settings_.solver.particle_radius;
+  double fluid = 0, boundary = 0;
+  for (const SphBoundaryMesh& b : boundaries) boundary += sph::boundaryParticleEstimate(b.mesh, r);
+  if (stirrerMesh) boundary += sph::boundaryParticleEstimate(*stirrerMesh, r);
+  for (const SphFluidBlock& b : settings_.fluid_blocks) {
+    fluid += sph::latticeSiteCount(Aabb(b.min.cast<float>(), b.max.cast<float>()), r);
+  }
+  if (const auto& tunnel = settings_.wind_tunnel) {
+    const Aabb interior(tunnel->min.cast<float>(), tunnel->max.cast<float>());
+    boundary += sph::boundaryParticleEstimate(sph::makeBoxMesh(interior), r);
+    if (tunnel->fill) fluid += sph::latticeSiteCount(interior, r);
+  }
+  sph::requireMemory(settings_.solver, sph::estimateMemory(settings_.solver, fluid, boundary),
+                     "the scene at t = 0", false);
 }
 
 void SphDriver::updateStirrer() {

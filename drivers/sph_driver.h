@@ -110,6 +110,9 @@ class SphDriver : public MotionDriver {
   void onAdvance(double dtSeconds) override;
 
  private:
+  /// Refuses (ConfigError) a scene whose initial particles exceed the solver's memory budget.
+  void requireSceneMemory(const std::vector<SphBoundaryMesh>& boundaries,
+                          const std::optional<TriangleMesh>& stirrerMesh) const;
   void updateStirrer();
   void updateTracked();
   void writeDueFrames();

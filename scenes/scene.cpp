@@ -120,6 +120,7 @@ void readSolver(ObjectReader r, sph::SolverSettings& s) {
   r.optional("boundary_rest_distance_factor", s.boundary_rest_distance_factor);
   r.optional("max_pressure_displacement_factor", s.max_pressure_displacement_factor);
   r.optional("max_time_step_growth", s.max_time_step_growth);
+  r.optional("memory_limit_gib", s.memory_limit_gib);
   r.finish();
 }
 

@@ -9,6 +9,7 @@
 #include <tbb/parallel_for.h>
 
 #include "il/core/error.h"
+#include "il/sph/memory_budget.h"
 #include "il/sph/solver.h"
 
 namespace il::sph {
@@ -33,15 +34,20 @@ std::size_t addFluidBlockAvoidingBoundaries(Solver& solver, const Aabb& box, con
   if (box.isEmpty() || !box.min().allFinite() || !box.max().allFinite())
     throw ConfigError("addFluidBlockAvoidingBoundaries: the box is empty or not finite");
   const float r = float(solver.settings().particle_radius), d = 2.f * r;
-  const Eigen::Vector3i n = ((box.sizes().array() + 1e-4f * d) / d).floor().cast<int>();
-  if ((n.array() <= 0).any()) return 0;
-  const std::size_t count = std::size_t(n.x()) * std::size_t(n.y()) * std::size_t(n.z());
+  const double siteCount = latticeSiteCount(box, r);
+  if (!(siteCount > 0)) return 0;
+  // Checked before anything is allocated; it also bounds every axis's count to a size_t.
+  requireMemory(solver.settings(),
+                estimateMemory(solver.settings(), double(solver.particleCount()) + siteCount,
+                               double(solver.boundaryPositions().size())),
+                "a fluid block of " + formatCount(siteCount) + " lattice sites", false);
+  const Eigen::Matrix<std::size_t, 3, 1> n =
+      ((box.sizes().array() + 1e-4f * d) / d).floor().cast<std::size_t>();
+  const std::size_t count = n.x() * n.y() * n.z();
   std::vector<std::uint8_t> keep(count, 1);
   std::vector<Vec3f> sites(count);
   for (std::size_t c = 0; c < count; ++c) {
-    const int x = int(c % std::size_t(n.x()));
-    const int y = int((c / std::size_t(n.x())) % std::size_t(n.y()));
-    const int z = int(c / (std::size_t(n.x()) * std::size_t(n.y())));
+    const std::size_t x = c % n.x(), y = (c / n.x()) % n.y(), z = c / (n.x() * n.y());
     sites[c] = box.min() + Vec3f(r + float(x) * d, r + float(y) * d, r + float(z) * d);
   }
   for (std::size_t b = 0; b < solver.boundaryCount(); ++b) {

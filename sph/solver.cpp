@@ -11,6 +11,7 @@
 
 #include "il/core/error.h"
 #include "il/sph/fluid_fill.h"
+#include "il/sph/memory_budget.h"
 
 namespace il::sph {
 
@@ -71,6 +72,14 @@ std::size_t Solver::addFluidBlock(const Aabb& box, const Vec3f& velocity) {
 }
 
 ParticleId Solver::addParticle(const Vec3f& position, const Vec3f& velocity) {
+  // Emitters add one particle at a time: the budget is checked whenever the fluid has grown
+  // by 1/16 (at least 4096 particles) since the last check, a few times per doubling.
+  if (fluid_.size() >= memoryCheckAt_) {
+    const double n = double(fluid_.size()) + 1;
+    requireMemory(settings_, estimateMemory(settings_, n, double(bx_.size())),
+                  "a fluid of " + formatCount(n) + " particles", timeSeconds() > 0);
+    memoryCheckAt_ = fluid_.size() + std::max<std::size_t>(4096, fluid_.size() / 16);
+  }
   return fluid_.add(position, velocity, mass_);
 }
 
@@ -80,6 +89,12 @@ void Solver::removeParticles(std::span<const std::uint8_t> keep) {
 }
 
 std::size_t Solver::addBoundary(const TriangleMesh& mesh, const std::string& name) {
+  requireMemory(settings_,
+                estimateMemory(settings_, double(fluid_.size()),
+                               double(bx_.size()) + boundaryParticleEstimate(mesh, radius_)),
+                "boundary '" + name + "' (" + formatCount(double(mesh.triangleCount())) +
+                    " triangles, " + formatCount(mesh.area()) + " m^2)",
+                false);
   // 1.5 r as SPlisHSPlasH's regular triangle sampling: finer than the fluid spacing 2r, so
   // that the boundary density has no holes a particle could slip through between samples.
   boundaries_.push_back(std::make_unique<BoundaryObject>(name, mesh, 1.5f * radius_, kernel_));

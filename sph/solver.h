@@ -202,6 +202,8 @@ class Solver {
   bool boundaryDirty_ = true;             // boundaryGrid_ does not match bx_
 
   double time_ = 0, lastDt_ = 0;
+  /// addParticle checks the memory budget when the fluid reaches this size.
+  std::size_t memoryCheckAt_ = 0;
   // The last step's size before it was cut to land on an advance() target: the growth
   // limit starts from it, so a sliver step at a frame end does not throttle the next frame.
   double lastFreeDt_ = 0;

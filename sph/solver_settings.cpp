@@ -72,6 +72,8 @@ void SolverSettings::validate(const std::string& path,
   positive(max_pressure_displacement_factor, "max_pressure_displacement_factor");
   require(std::isfinite(max_time_step_growth) && max_time_step_growth >= 1, path,
           "max_time_step_growth", max_time_step_growth, "must be >= 1");
+  require(std::isfinite(memory_limit_gib) && memory_limit_gib >= 0, path, "memory_limit_gib",
+          memory_limit_gib, "must be >= 0 (0 = the memory available)");
 }
 
 }  // namespace il::sph

@@ -78,6 +78,11 @@ struct SolverSettings {
   /// factor per step (>= 1).
   double max_time_step_growth = 2.0;
 
+  /// Memory the solver's particles may take, in GiB; 0 = what the machine has available
+  /// when particles are added (il::availableMemoryBytes). Fluid blocks, boundary meshes and
+  /// emitted fluid are checked against it before they are allocated (sph/memory_budget.h).
+  double memory_limit_gib = 0;
+
   double supportRadius() const { return support_factor * particle_radius; }
 
   /// @brief Checks every field.

@@ -364,6 +364,14 @@ TEST(LoadMeshErrors, BadIndex) {
                          "refers to vertex 3 of 3");
   expectError<DataError>(writeFile("bad_relative.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -4\n"),
                          "triangle 0");
+  // tinyobjloader reads an index with atoi: 4294967295 wrapped to -1, the last vertex.
+  expectError<DataError>(
+      writeFile("wrapping_index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4294967295\n"),
+      "wrapping_index.obj:4: face index 4294967295 is out of range");
+  expectError<DataError>(writeFile("zero_index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n"),
+                         "face index 0 is out of range");
+  expectError<IoError>(writeFile("word_index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x/1\n"),
+                       "cannot parse face index 'x/1'");
   expectError<DataError>(
       writeFile("bad_index.ply", binaryPly(kSoupVertices, {{0, 1, 2}, {0, 1, 9}}, false)),
       "triangle 1 refers to vertex 9");

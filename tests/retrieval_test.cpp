@@ -87,6 +87,24 @@ TEST(Retrieval, SingletonAndUnlabelledItemsAreDistractorsOnly) {
   EXPECT_THROW(evaluateRetrieval(d, std::vector<std::string>{"a"}), DataError);
 }
 
+TEST(Retrieval, FewerThanTwoClassesAreRefused) {
+  // One class: every item relevant to every query, mAP 1 whatever the distances.
+  const auto expectRefused = [](std::vector<std::string> labels, const std::string& says) {
+    try {
+      evaluateRetrieval(sixItems(), labels);
+      ADD_FAILURE() << "no error";
+    } catch (const DataError& e) {
+      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+    }
+  };
+  expectRefused({"a", "a", "a", "a", "a", "a"},
+                "retrieval needs items of at least two labelled classes; 6 items, 0 without a "
+                "label, 1 class ('a')");
+  expectRefused({"", "", "", "", "", ""}, "6 items, 6 without a label, 0 classes");
+  expectRefused({"a", "a", "", "", "", ""}, "4 without a label, 1 class ('a')");
+  EXPECT_NO_THROW(evaluateRetrieval(sixItems(), std::vector<std::string>{"a", "a", "b", "", "", ""}));
+}
+
 TEST(Retrieval, NearestNeighboursBreakTiesByIndex) {
   const std::vector<double> d{0.5, 0.2, 0.0, 0.2, 0.9};
   const auto nb = nearestNeighbours(d, 3, 2);

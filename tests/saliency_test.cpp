@@ -110,6 +110,27 @@ TEST(Saliency, SweptSideIsSalientAndTheOppositeSideIsNot) {
   EXPECT_EQ(maxValue, 1.f);  // normalised per object
 }
 
+TEST(Saliency, AMapThatIsZeroEverywhereIsAnError) {
+  const Capture& c = sweep();
+  const auto expectZeroMap = [&](const TriangleMesh& object,
+                                 std::span<const SensorCellData> fields, const char* cells) {
+    try {
+      computeSaliency(object, *c.run.sensor_field, fields, c.scene.encoder, {});
+      ADD_FAILURE() << "no error";
+    } catch (const RuntimeFailure& e) {
+      EXPECT_THAT(e.what(), HasSubstr("does not reach the object's surface"));
+      EXPECT_THAT(e.what(), HasSubstr(cells));
+    }
+  };
+  // No cell saw motion.
+  expectZeroMap(c.run.object, {}, "(0 such cells)");
+  // The motion is real, but the object is 10 m away from it.
+  TriangleMesh far = c.run.object;
+  for (Vec3f& v : far.vertices) v.x() += 10.f;
+  expectZeroMap(far, c.run.fields,
+                ("(" + std::to_string(sweepSaliency().active_cells) + " such cells)").c_str());
+}
+
 TEST(Saliency, SaturateFractionNormalisesByARank) {
   SaliencySettings s;
   s.saturate_fraction = 0.1;

@@ -86,6 +86,13 @@ def test_retrieval_is_map_and_pr_curve_csv(ds, seating):
     assert np.array_equal(same.average_precision, r.average_precision)
 
 
+def test_retrieval_needs_two_labelled_classes(ds):
+    with pytest.raises(il.DataError, match="retrieval needs items of at least two labelled classes"):
+        il.evaluate_retrieval(ds.distance_matrix(), [""] * len(ds.labels))
+    with pytest.raises(il.DataError, match=r"1 class \('chair'\)"):
+        il.evaluate_retrieval(ds.distance_matrix(), ["chair"] * len(ds.labels))
+
+
 def test_prediction_is_predict_csv(ds, seating):
     p = ds.prediction()
     table = rows(seating / "analysis" / "predict.csv")
