@@ -9,6 +9,7 @@ $SUDO apt-get install -y -qq \
   build-essential cmake ninja-build pkg-config git \
   libeigen3-dev libtbb-dev libopenvdb-dev libboost-iostreams-dev libblosc-dev zlib1g-dev \
   libnanoflann-dev libopenmesh-dev libtinyobjloader-dev libassimp-dev \
+  clang libclang-rt-dev \
   nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev \
   assimp-testmodels \
   python3 python3-dev python3-numpy python3-pytest python3-matplotlib pybind11-dev >/dev/null
