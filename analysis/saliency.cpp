@@ -175,11 +175,10 @@ SaliencyMap evaluate(const TriangleMesh& object, const landscape::SensorField& f
   // within the radius of its surface (or no cell saw motion at all). Saying so beats
   // writing a blank PLY that reads as "nothing is salient".
   if (!(map.normalizer > 0.f)) {
-    throw RuntimeFailure(
-        "saliency: no vertex of the object (" + std::to_string(n) + " vertices) lies within " +
-        std::to_string(map.radius) + " m of a cell that saw motion (" +
-        std::to_string(map.active_cells) +
-        " such cells): the interaction does not reach the object's surface");
+    throw RuntimeFailure("saliency: no vertex of the object (" + std::to_string(n) +
+                         " vertices) lies within " + std::to_string(map.radius) +
+                         " m of a cell that saw motion (" + std::to_string(map.active_cells) +
+                         " such cells): the interaction does not reach the object's surface");
   }
   map.saliency.assign(n, 0.f);
   for (std::size_t v = 0; v < n; ++v) map.saliency[v] = std::min(1.f, map.raw[v] / map.normalizer);

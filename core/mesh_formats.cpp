@@ -124,7 +124,8 @@ void checkObjFaceCorner(std::string_view corner, const std::string& where) {
   if (!value || *value != std::floor(*value)) {
     throw IoError(where + ": cannot parse face index '" + std::string(corner) + "'");
   }
-  if (*value == 0.0 || std::abs(*value) > static_cast<double>(std::numeric_limits<std::int32_t>::max())) {
+  if (*value == 0.0 ||
+      std::abs(*value) > static_cast<double>(std::numeric_limits<std::int32_t>::max())) {
     throw DataError(where + ": face index " + std::string(digits) +
                     " is out of range (1 to 2147483647, or negative for relative indices)");
   }

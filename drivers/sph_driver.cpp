@@ -263,8 +263,10 @@ void SphDriver::updateTracked() {
 void SphDriver::writeDueFrames() {
   if (settings_.frames_per_second <= 0 || settings_.frames_directory.empty()) return;
   // Frame k belongs at k / fps; it is written at the first capture step at or after that
-  // time (the state there), once.
-  const double t = timeSeconds();
+  // time (the state there), once. The solver's clock, not timeSeconds(): onAdvance runs
+  // before MotionDriver moves that on, and the frame holds the solver's state (with the
+  // driver's time, every frame was labelled one capture step early).
+  const double t = solver_->timeSeconds();
   bool due = false;
   while (double(nextFrame_) / settings_.frames_per_second <= t + 1e-9) {
     ++nextFrame_;

@@ -41,7 +41,9 @@ double fluidBytesPerParticle(const SolverSettings& settings) {
   return kFluidFixedBytes + kBytesPerNeighbour * neighbours;
 }
 
-double boundaryBytesPerParticle() { return kBoundaryBytes; }
+double boundaryBytesPerParticle() {
+  return kBoundaryBytes;
+}
 
 double latticeSiteCount(const Aabb& box, double particleRadius) {
   if (box.isEmpty()) return 0;

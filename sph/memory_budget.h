@@ -23,7 +23,7 @@ namespace il::sph {
 
 /// @brief Particle counts, and the bytes the model gives them.
 struct MemoryEstimate {
-  double fluid_particles = 0;     ///< double: a count from a user's box can exceed size_t
+  double fluid_particles = 0;  ///< double: a count from a user's box can exceed size_t
   double boundary_particles = 0;
   double bytes = 0;
 };

@@ -102,7 +102,8 @@ TEST(Retrieval, FewerThanTwoClassesAreRefused) {
                 "label, 1 class ('a')");
   expectRefused({"", "", "", "", "", ""}, "6 items, 6 without a label, 0 classes");
   expectRefused({"a", "a", "", "", "", ""}, "4 without a label, 1 class ('a')");
-  EXPECT_NO_THROW(evaluateRetrieval(sixItems(), std::vector<std::string>{"a", "a", "b", "", "", ""}));
+  EXPECT_NO_THROW(
+      evaluateRetrieval(sixItems(), std::vector<std::string>{"a", "a", "b", "", "", ""}));
 }
 
 TEST(Retrieval, NearestNeighboursBreakTiesByIndex) {

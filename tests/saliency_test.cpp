@@ -112,8 +112,8 @@ TEST(Saliency, SweptSideIsSalientAndTheOppositeSideIsNot) {
 
 TEST(Saliency, AMapThatIsZeroEverywhereIsAnError) {
   const Capture& c = sweep();
-  const auto expectZeroMap = [&](const TriangleMesh& object,
-                                 std::span<const SensorCellData> fields, const char* cells) {
+  const auto expectZeroMap = [&](const TriangleMesh& object, std::span<const SensorCellData> fields,
+                                 const char* cells) {
     try {
       computeSaliency(object, *c.run.sensor_field, fields, c.scene.encoder, {});
       ADD_FAILURE() << "no error";

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
+#include <cstdint>
 #include <limits>
 #include <map>
 #include <set>
@@ -142,6 +144,43 @@ TEST(SphDriver, BoundaryFrameZeroHoldsTheBoundaryParticles) {
   EXPECT_EQ(driver.solver().boundaryPositions().size(), expected);  // before any step
   const std::string vtk = readFile(s.frames_directory / "boundary_000000.vtk");
   EXPECT_NE(vtk.find("POINTS " + std::to_string(expected) + " float"), std::string::npos);
+}
+
+/// Mean z velocity in a fluid frame: the "velocity" array of its FIELD block, big-endian
+/// floats, decoded here independently of the writer.
+double meanFrameVelocityZ(const std::filesystem::path& path) {
+  const std::string bytes = readFile(path);
+  const std::size_t header = bytes.find("\nvelocity 3 ");
+  EXPECT_NE(header, std::string::npos) << path;
+  if (header == std::string::npos) return 0;
+  const std::size_t count = std::stoul(bytes.substr(header + 12));
+  std::size_t pos = bytes.find('\n', header + 1) + 1;
+  double sum = 0;
+  for (std::size_t i = 0; i < count; ++i, pos += 12) {
+    std::uint32_t word = 0;
+    for (int b = 0; b < 4; ++b) word = (word << 8) | static_cast<unsigned char>(bytes[pos + 8 + b]);
+    sum += std::bit_cast<float>(word);
+  }
+  return sum / double(count);
+}
+
+TEST(SphDriver, FluidFrameAtTimeTHoldsTheStateAtT) {
+  // A block in free fall (no walls, no pressure): its velocity is -g t. Frames at 20 fps,
+  // capture steps of 25 ms: frame k is written after 2k steps and must hold t = k / 20.
+  SphDriverSettings s;
+  s.solver.particle_radius = 0.01;
+  s.fluid_blocks.push_back({Vec3d(-0.05, -0.05, 0.0), Vec3d(0.05, 0.05, 0.05), Vec3d::Zero()});
+  s.frames_directory = kDir / "free_fall";
+  s.frames_per_second = 20;
+  std::filesystem::remove_all(s.frames_directory);
+  SphDriver driver(s, {});
+  for (int step = 0; step < 8; ++step) driver.advance(0.025);
+  for (int k = 0; k <= 4; ++k) {
+    const double t = k / 20.0;
+    const double vz =
+        meanFrameVelocityZ(s.frames_directory / ("fluid_00000" + std::to_string(k) + ".vtk"));
+    EXPECT_NEAR(vz, -9.81 * t, 0.01 * 9.81 * t + 1e-6) << "frame " << k << " (t = " << t << " s)";
+  }
 }
 
 TEST(SphDriver, FluidSourcesOutOfTheKillBoxReachAreErrors) {

@@ -36,12 +36,12 @@ TEST(SphMemory, ModelMatchesTheSolversArrays) {
     for (int i = 0; i < 3; ++i) solver.step();
     const double fluid = double(solver.particleCount());
     const double boundary = double(solver.boundaryPositions().size());
-    const double model =
-        fluid * fluidBytesPerParticle(s) + boundary * boundaryBytesPerParticle();
+    const double model = fluid * fluidBytesPerParticle(s) + boundary * boundaryBytesPerParticle();
     const double actual = solverBytes(solver);
-    std::printf("h = %g r: %.0f fluid, %.0f boundary particles; model %.0f B, solver %.0f B "
-                "(%.2f)\n",
-                support, fluid, boundary, model, actual, model / actual);
+    std::printf(
+        "h = %g r: %.0f fluid, %.0f boundary particles; model %.0f B, solver %.0f B "
+        "(%.2f)\n",
+        support, fluid, boundary, model, actual, model / actual);
     EXPECT_GT(model / actual, 0.75);
     EXPECT_LT(model / actual, 1.33);
     // The boundary estimate from the mesh's area against the sampler's count.
@@ -80,8 +80,7 @@ TEST(SphMemory, FluidBlockBeyondTheLimitIsRefusedBeforeAllocation) {
   }
   EXPECT_EQ(solver.particleCount(), 0u);
   // A smaller block fits.
-  EXPECT_GT(solver.addFluidBlock(Aabb(Vec3f(0, 0, 0), Vec3f(0.1f, 0.1f, 0.1f)), Vec3f::Zero()),
-            0u);
+  EXPECT_GT(solver.addFluidBlock(Aabb(Vec3f(0, 0, 0), Vec3f(0.1f, 0.1f, 0.1f)), Vec3f::Zero()), 0u);
 }
 
 TEST(SphMemory, AbsurdScenesAreRefusedAgainstTheMachinesMemory) {
