@@ -3,10 +3,13 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <ostream>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "il/core/atomic_file.h"
 #include "il/core/error.h"
@@ -245,6 +248,64 @@ void writeBoxes(const std::filesystem::path& path, std::span<const Aabb> boxes,
     out << "\n";
     writeFields(out, cellFields, boxes.size(), "CELL_DATA");
   });
+}
+
+std::vector<Field> idFields(std::span<const std::uint64_t> ids) {
+  const bool large = std::any_of(ids.begin(), ids.end(), [](std::uint64_t i) { return i >> 24; });
+  Field low{"id", 1, {}}, high{"id_high", 1, {}};
+  low.values.reserve(ids.size());
+  for (const std::uint64_t i : ids) {
+    low.values.push_back(float(large ? (i & 0xffffff) : i));
+    if (large) high.values.push_back(float(i >> 24));
+  }
+  std::vector<Field> out{std::move(low)};
+  if (large) out.push_back(std::move(high));
+  return out;
+}
+
+void writeParticles(const std::filesystem::path& path, std::span<const std::uint64_t> ids,
+                    std::span<const Vec3f> positions, std::span<const Vec3f> velocities) {
+  Field velocity{"velocity", 3, {}};
+  velocity.values.reserve(3 * velocities.size());
+  for (const Vec3f& v : velocities)
+    velocity.values.insert(velocity.values.end(), {v.x(), v.y(), v.z()});
+  std::vector<Field> fields{std::move(velocity)};
+  for (Field& f : idFields(ids)) fields.push_back(std::move(f));
+  writePoints(path, positions, fields);
+}
+
+std::optional<std::size_t> FrameSchedule::due(double seconds) {
+  if (!(fps_ > 0)) return std::nullopt;
+  bool passed = false;
+  while (double(next_) / fps_ <= seconds + 1e-9) {
+    ++next_;
+    passed = true;
+  }
+  if (!passed) return std::nullopt;
+  return next_ - 1;
+}
+
+FrameSeries::FrameSeries(std::filesystem::path directory, std::string stem)
+    : directory_(std::move(directory)), stem_(std::move(stem)) {}
+
+std::filesystem::path FrameSeries::framePath(std::size_t index) const {
+  std::filesystem::create_directories(directory_);
+  char name[32];
+  std::snprintf(name, sizeof name, "_%06zu.vtk", index);
+  return directory_ / (stem_ + name);
+}
+
+void FrameSeries::add(std::size_t index, double seconds) {
+  files_.emplace_back(framePath(index).filename().string(), seconds);
+  // One frame per line; nlohmann writes the names (escaped) and the times (shortest form
+  // that reads back the same double).
+  std::string text = "{\n  \"file-series-version\": \"1.0\",\n  \"files\": [\n";
+  for (std::size_t i = 0; i < files_.size(); ++i) {
+    text += "    " +
+            nlohmann::json({{"name", files_[i].first}, {"time", files_[i].second}}).dump() +
+            (i + 1 < files_.size() ? ",\n" : "\n");
+  }
+  writeTextAtomically(indexPath(), text + "  ]\n}\n");
 }
 
 }  // namespace il::vtk

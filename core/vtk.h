@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -29,6 +30,14 @@ void writeMesh(const std::filesystem::path& path, const TriangleMesh& mesh,
 void writePoints(const std::filesystem::path& path, std::span<const Vec3f> points,
                  const std::vector<Field>& pointFields = {});
 
+/// @brief Particle ids as float arrays ParaView colours by: "id" (the low 24 bits, exact in
+/// a float) and, when some id is 2^24 or more, "id_high" (the bits above).
+std::vector<Field> idFields(std::span<const std::uint64_t> ids);
+
+/// Motion particles (a ParticleView's arrays) as points with "velocity" and the id fields.
+void writeParticles(const std::filesystem::path& path, std::span<const std::uint64_t> ids,
+                    std::span<const Vec3f> positions, std::span<const Vec3f> velocities);
+
 /// Polylines as POLYDATA: line k joins points [offsets[k], offsets[k+1]). offsets has
 /// lineCount + 1 entries, starts at 0 and ends at points.size().
 void writePolylines(const std::filesystem::path& path, std::span<const Vec3f> points,
@@ -39,5 +48,43 @@ void writePolylines(const std::filesystem::path& path, std::span<const Vec3f> po
 /// Axis-aligned boxes as an UNSTRUCTURED_GRID of VTK_VOXEL cells, with cell fields.
 void writeBoxes(const std::filesystem::path& path, std::span<const Aabb> boxes,
                 const std::vector<Field>& cellFields = {});
+
+/// @brief When the frames of a series are due: frame k belongs at k / fps and is taken
+/// at the first step at or after that time, once (frames a long step skips are not taken).
+class FrameSchedule {
+ public:
+  explicit FrameSchedule(double framesPerSecond) : fps_(framesPerSecond) {}
+  /// The frame due at `seconds` (the last one passed since the previous call), if any.
+  std::optional<std::size_t> due(double seconds);
+
+ private:
+  double fps_;
+  std::size_t next_ = 0;
+};
+
+/// @brief The frames of one time series and their times, indexed for ParaView.
+///
+/// ParaView (5.5 and later) opens `<stem>.vtk.series`, a JSON list of the frame files with
+/// their times, as one dataset whose time is the simulation's, in seconds; opening the
+/// frames themselves as a numbered group would show 0, 1, 2 ... instead. Each add()
+/// rewrites the index atomically, so a run that stops early leaves an index of the frames
+/// it wrote.
+class FrameSeries {
+ public:
+  /// Frames are `<directory>/<stem>_NNNNNN.vtk`.
+  FrameSeries(std::filesystem::path directory, std::string stem);
+
+  /// Path of frame `index`; creates the directory.
+  std::filesystem::path framePath(std::size_t index) const;
+  /// Records that frame `index`, already written, holds time `seconds`; rewrites the index.
+  void add(std::size_t index, double seconds);
+  std::size_t size() const { return files_.size(); }
+  std::filesystem::path indexPath() const { return directory_ / (stem_ + ".vtk.series"); }
+
+ private:
+  std::filesystem::path directory_;
+  std::string stem_;
+  std::vector<std::pair<std::string, double>> files_;
+};
 
 }  // namespace il::vtk

@@ -18,11 +18,14 @@
 ///   animation ended, a file ran out). The recorder also stops at the scene's duration.
 /// - **Threads.** A driver is used from one thread at a time; it may use TBB internally.
 ///   The view's arrays may be read concurrently by many threads.
+/// - **Surface.** A driver whose particles sample a moving mesh may expose it
+///   (surfaceAtCurrentTime); the runner writes it as frames beside the particles.
 /// - **Errors.** Construction and advance() throw il::Error subclasses (never exit); a
 ///   driver that cannot go on (NaN, file truncated) throws il::RuntimeFailure with the time.
 
 #include <string>
 
+#include "il/core/mesh.h"
 #include "il/core/particle_view.h"
 
 namespace il::drivers {
@@ -43,6 +46,11 @@ class MotionDriver {
 
   /// Human-readable kind, e.g. "rigid", "replay", "composite".
   virtual std::string kind() const = 0;
+
+  /// @brief The moving surface at the current time, in the world frame, for visual frames
+  /// (a posed character, a keyframed mesh); null for drivers without one (fluid, replayed
+  /// particles). Valid until the next advance().
+  virtual const TriangleMesh* surfaceAtCurrentTime() const { return nullptr; }
 
   /// Seconds since the driver started.
   double timeSeconds() const { return timeSeconds_; }

@@ -83,6 +83,7 @@ class RigidDriver : public MotionDriver {
   /// Computed on first use after an advance, so drivers whose mesh nobody asks for pay
   /// nothing; the reference is valid until the next advance.
   const TriangleMesh& meshAtCurrentTime() const;
+  const TriangleMesh* surfaceAtCurrentTime() const override { return &meshAtCurrentTime(); }
   /// The motion particles in the object frame (index = id).
   const std::vector<Vec3f>& objectFramePoints() const { return objectPoints_; }
   const RigidDriverSettings& settings() const { return settings_; }

@@ -97,6 +97,7 @@ class SkinnedMeshDriver : public MotionDriver {
   /// @brief The whole skinned mesh at the current time, world frame. Computed on first use
   /// after an advance; the reference is valid until the next advance.
   const TriangleMesh& meshAtCurrentTime() const;
+  const TriangleMesh* surfaceAtCurrentTime() const override { return &meshAtCurrentTime(); }
 
  protected:
   void onAdvance(double dtSeconds) override;

@@ -60,13 +60,6 @@ void requireInsideKillBox(const SphDriverSettings& s, const std::string& path) {
   }
 }
 
-std::filesystem::path framePath(const std::filesystem::path& dir, const char* stem,
-                                std::size_t frame) {
-  char name[64];
-  std::snprintf(name, sizeof name, "%s_%06zu.vtk", stem, frame);
-  return dir / name;
-}
-
 }  // namespace
 
 void SphDriverSettings::validate(const std::string& path) const {
@@ -108,7 +101,9 @@ void SphDriverSettings::validate(const std::string& path) const {
 
 SphDriver::SphDriver(SphDriverSettings settings, std::vector<SphBoundaryMesh> boundaries,
                      std::optional<TriangleMesh> stirrerMesh)
-    : settings_(std::move(settings)), rng_(settings_.seed) {
+    : settings_(std::move(settings)),
+      rng_(settings_.seed),
+      frameSchedule_(settings_.frames_per_second) {
   settings_.validate("/driver");
   if (stirrerMesh.has_value() != !settings_.stirrer_keyframes.empty())
     throw ConfigError("/driver/stirrer: a stirrer needs both a mesh and keyframes");
@@ -172,6 +167,10 @@ SphDriver::SphDriver(SphDriverSettings settings, std::vector<SphBoundaryMesh> bo
   }
   flow_->takeBorn();  // the t = 0 fluid is in the pool already
   updateTracked();
+  if (settings_.frames_per_second > 0 && !settings_.frames_directory.empty()) {
+    fluidFrames_ = std::make_unique<vtk::FrameSeries>(settings_.frames_directory, "fluid");
+    boundaryFrames_ = std::make_unique<vtk::FrameSeries>(settings_.frames_directory, "boundary");
+  }
   writeDueFrames();
 }
 
@@ -261,24 +260,19 @@ void SphDriver::updateTracked() {
 }
 
 void SphDriver::writeDueFrames() {
-  if (settings_.frames_per_second <= 0 || settings_.frames_directory.empty()) return;
-  // Frame k belongs at k / fps; it is written at the first capture step at or after that
-  // time (the state there), once. The solver's clock, not timeSeconds(): onAdvance runs
-  // before MotionDriver moves that on, and the frame holds the solver's state (with the
-  // driver's time, every frame was labelled one capture step early).
+  if (!fluidFrames_) return;
+  // The solver's clock, not timeSeconds(): onAdvance runs before MotionDriver moves that
+  // on, and the frame holds the solver's state (with the driver's time, every frame was
+  // labelled one capture step early).
   const double t = solver_->timeSeconds();
-  bool due = false;
-  while (double(nextFrame_) / settings_.frames_per_second <= t + 1e-9) {
-    ++nextFrame_;
-    due = true;
-  }
-  if (!due) return;
-  const std::size_t frame = nextFrame_ - 1;
+  const std::optional<std::size_t> frame = frameSchedule_.due(t);
+  if (!frame) return;
   ++framesWritten_;
-  std::filesystem::create_directories(settings_.frames_directory);
-  sph::writeParticlesVtk(framePath(settings_.frames_directory, "fluid", frame), *solver_);
-  if (frame == 0 || stirrer_) {
-    sph::writeBoundaryVtk(framePath(settings_.frames_directory, "boundary", frame), *solver_);
+  sph::writeParticlesVtk(fluidFrames_->framePath(*frame), *solver_);
+  fluidFrames_->add(*frame, t);
+  if (*frame == 0 || stirrer_) {
+    sph::writeBoundaryVtk(boundaryFrames_->framePath(*frame), *solver_);
+    boundaryFrames_->add(*frame, t);
   }
 }
 

@@ -13,6 +13,7 @@
 
 #include "il/core/mesh.h"
 #include "il/core/random.h"
+#include "il/core/vtk.h"
 #include "il/drivers/motion_driver.h"
 #include "il/drivers/rigid_driver.h"
 #include "il/sph/emitter.h"
@@ -58,7 +59,9 @@ struct SphDriverSettings {
   std::uint64_t seed = 1;
   /// finished() turns true here; 0 = never (the recorder stops at the capture duration).
   double duration_seconds = 0.0;
-  /// When set and frames_per_second > 0, fluid frames are written here as VTK.
+  /// When set and frames_per_second > 0, fluid frames are written here as VTK
+  /// (fluid_NNNNNN.vtk, boundary_NNNNNN.vtk at t = 0 and, with a stirrer, at every frame),
+  /// each series indexed with its times for ParaView (fluid.vtk.series, boundary.vtk.series).
   std::filesystem::path frames_directory;
   double frames_per_second = 0.0;
 
@@ -129,7 +132,10 @@ class SphDriver : public MotionDriver {
   std::vector<ParticleId> ids_;
   std::vector<Vec3f> positions_, velocities_;
 
-  std::size_t nextFrame_ = 0, framesWritten_ = 0;
+  // Fluid and boundary frames with their ParaView series (set when frames are written).
+  vtk::FrameSchedule frameSchedule_;
+  std::unique_ptr<vtk::FrameSeries> fluidFrames_, boundaryFrames_;
+  std::size_t framesWritten_ = 0;
 };
 
 }  // namespace il::drivers

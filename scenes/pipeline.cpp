@@ -81,17 +81,19 @@ std::string pipelineHash(const TriangleMesh& object, const LandscapeSettings& se
 }
 
 void capture(drivers::MotionDriver& driver, landscape::Recorder& recorder,
-             const ProgressFn& progress) {
+             const ProgressFn& progress, const FrameFn& onFrame) {
   const landscape::CaptureSettings& settings = recorder.capture();
   // Frame k is at k * dt exactly (no accumulated rounding); the drivers advance by the
   // difference, which is dt up to rounding.
   const auto frames =
       static_cast<std::size_t>(std::floor(settings.duration_seconds / settings.dt_seconds + 1e-9));
   recorder.record(0.0, driver.particles());
+  if (onFrame) onFrame(0.0, driver);
   for (std::size_t k = 1; k <= frames && !driver.finished(); ++k) {
     const double t = static_cast<double>(k) * settings.dt_seconds;
     driver.advance(t - driver.timeSeconds());
     recorder.record(t, driver.particles());
+    if (onFrame) onFrame(t, driver);
     report(progress, "capture", static_cast<double>(k) / static_cast<double>(frames));
   }
   report(progress, "capture", 1.0);  // also when the driver finished early
@@ -122,7 +124,7 @@ PipelineResult runPipeline(const TriangleMesh& object, const LandscapeSettings& 
 
   start = Clock::now();
   result.recorder = std::make_unique<landscape::Recorder>(*result.sensor_field, settings.capture);
-  capture(driver, *result.recorder, options.progress);
+  capture(driver, *result.recorder, options.progress, options.on_frame);
   result.timings.capture = secondsSince(start);
   if (result.recorder->samples().empty() && !settings.capture.allow_empty) {
     const auto frames = result.recorder->frameTimes().size();

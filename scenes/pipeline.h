@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -49,11 +50,17 @@ struct RunTimings {
   double sensors = 0, capture = 0, encode = 0, write = 0;
 };
 
+/// Called with a capture step's time and the driver at it.
+using FrameFn = std::function<void(double seconds, const drivers::MotionDriver& driver)>;
+
 struct PipelineOptions {
   /// Also return the full-capture cell fields of every active sensor (fields.vdb,
   /// saliency, correspondence).
   bool keep_fields = false;
   ProgressFn progress;  ///< stages "sensors", "capture", "encode"
+  /// Called after every recorded capture step (t = 0 included) with the step's time and
+  /// the driver at it: where visual frames are written (scenes::DriverFrames).
+  FrameFn on_frame;
 };
 
 /// What one pipeline run made.
@@ -93,8 +100,9 @@ PipelineResult runPipeline(const TriangleMesh& object, const LandscapeSettings& 
                            const PipelineOptions& options = {});
 
 /// @brief The capture loop alone: records frame 0 at t = 0, then advances the driver by the
-/// capture step and records, until the duration is reached or the driver is finished.
+/// capture step and records, until the duration is reached or the driver is finished;
+/// `onFrame` after every recorded step.
 void capture(drivers::MotionDriver& driver, landscape::Recorder& recorder,
-             const ProgressFn& progress = {});
+             const ProgressFn& progress = {}, const FrameFn& onFrame = {});
 
 }  // namespace il::scenes

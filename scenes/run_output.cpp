@@ -25,9 +25,12 @@ bool isFramesFolder(const fs::path& p) {
   return std::regex_match(p.filename().string(), kName);
 }
 
-/// Frames the project writes into a particles_<k> folder (fluid_000012.vtk, ...).
+/// Frames the project writes into a particles_<k> folder (fluid_000012.vtk, ...) and their
+/// ParaView indices (fluid.vtk.series, ...); particles_*.vtk and frames.pvd are names of
+/// earlier versions.
 bool isFrameFile(const fs::path& p) {
-  static const std::regex kName("(fluid|boundary|mesh|particles)_[0-9]{6}\\.vtk|frames\\.pvd");
+  static const std::regex kName(
+      "(fluid|boundary|mesh|motion|particles)(_[0-9]{6}\\.vtk|\\.vtk\\.series)|frames\\.pvd");
   return std::regex_match(p.filename().string(), kName);
 }
 

@@ -20,6 +20,7 @@
 #include "il/drivers/sph_driver.h"
 #include "il/landscape/field_export.h"
 #include "il/landscape/signature_io.h"
+#include "il/scenes/driver_frames.h"
 #include "il/scenes/run_output.h"
 
 namespace il::scenes {
@@ -221,6 +222,13 @@ RunResult runScene(const Scene& scene, const RunOptions& options) {
   PipelineOptions pipelineOptions;
   pipelineOptions.keep_fields = (visuals && scene.output.fields_vdb) || options.keep_fields;
   pipelineOptions.progress = options.progress;
+  std::optional<DriverFrames> frames;
+  if (visuals && scene.output.particles_vtk_fps > 0) {
+    frames.emplace(dir, scene.output.particles_vtk_fps, *driver);
+    pipelineOptions.on_frame = [&frames](double t, const drivers::MotionDriver&) {
+      frames->write(t);
+    };
+  }
   // Settings were checked at load; a space flat around this object is found here, named.
   scene.interaction_space.resolve(object, scene.source.string() + ": /interaction_space");
   PipelineResult run;

@@ -119,6 +119,6 @@ run_tsan() {
 case "${1:-all}" in
   asan) run_asan ;;
   tsan) run_tsan ;;
-  all) run_asan && run_tsan ;;
+  all) run_asan; run_tsan ;;
   *) echo "usage: scripts/sanitize.sh [asan|tsan|all]" >&2; exit 2 ;;
 esac

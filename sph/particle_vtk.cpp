@@ -1,7 +1,5 @@
 #include "il/sph/particle_vtk.h"
 
-#include <algorithm>
-
 #include "il/core/vtk.h"
 
 namespace il::sph {
@@ -9,20 +7,15 @@ namespace il::sph {
 void writeParticlesVtk(const std::filesystem::path& path, const Solver& solver) {
   const std::size_t n = solver.particleCount();
   vtk::Field vel{"velocity", 3, {}}, rho{"density", 1, {}}, p{"pressure", 1, {}};
-  vtk::Field id{"id", 1, {}}, idHigh{"id_high", 1, {}};
   vel.values.reserve(3 * n);
-  const auto ids = solver.ids();
-  const bool large = std::any_of(ids.begin(), ids.end(), [](ParticleId i) { return i >> 24; });
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3f v = solver.velocities()[i];
     vel.values.insert(vel.values.end(), {v.x(), v.y(), v.z()});
     rho.values.push_back(solver.densities()[i]);
     p.values.push_back(solver.pressures()[i]);
-    id.values.push_back(float(large ? (ids[i] & 0xffffff) : ids[i]));
-    if (large) idHigh.values.push_back(float(ids[i] >> 24));
   }
-  std::vector<vtk::Field> fields{std::move(vel), std::move(rho), std::move(p), std::move(id)};
-  if (large) fields.push_back(std::move(idHigh));
+  std::vector<vtk::Field> fields{std::move(vel), std::move(rho), std::move(p)};
+  for (vtk::Field& f : vtk::idFields(solver.ids())) fields.push_back(std::move(f));
   vtk::writePoints(path, solver.positions(), fields);
 }
 

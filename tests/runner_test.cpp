@@ -3,10 +3,13 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 
 #include <tbb/global_control.h>
+#include <nlohmann/json.hpp>
 
 #include "il/core/atomic_file.h"
 #include "il/core/error.h"
@@ -43,6 +46,54 @@ TEST(Runner, WritesSignatureAndVisualFiles) {
   EXPECT_EQ(landscape::distance(fromJson, r.signature), 0.0);
   EXPECT_EQ(fromBinary.full().histograms, r.signature.full().histograms);
   EXPECT_EQ(fromJson.scene_hash, quickScene().hash);
+}
+
+/// The POINTS of a legacy binary VTK file, decoded here (big-endian floats).
+std::vector<Vec3f> vtkPoints(const std::filesystem::path& path) {
+  const std::string bytes = readFile(path);
+  const std::size_t at = bytes.find("\nPOINTS ");
+  if (at == std::string::npos) return {};
+  const std::size_t n = std::stoul(bytes.substr(at + 8));
+  std::size_t pos = bytes.find('\n', at + 1) + 1;
+  std::vector<Vec3f> out(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int axis = 0; axis < 3; ++axis, pos += 4) {
+      std::uint32_t word = 0;
+      for (int b = 0; b < 4; ++b) word = (word << 8) | static_cast<unsigned char>(bytes[pos + b]);
+      out[i][axis] = std::bit_cast<float>(word);
+    }
+  }
+  return out;
+}
+
+TEST(Runner, MotionAndMeshFramesAreParaViewSeriesWithTheirTimes) {
+  Scene scene = quickScene();
+  scene.output.particles_vtk_fps = 4;
+  RunOptions options;
+  options.output_dir = kDir / "frames";
+  runScene(scene, options);
+  const auto dir = options.output_dir / "particles_0";
+  for (const char* stem : {"motion", "mesh"}) {
+    const auto index = nlohmann::json::parse(readFile(dir / (std::string(stem) + ".vtk.series")));
+    EXPECT_EQ(index["file-series-version"], "1.0");
+    ASSERT_EQ(index["files"].size(), 9u) << stem;  // t = 0, 0.25, ..., 2 s
+    for (std::size_t k = 0; k < 9; ++k) {
+      char name[32];
+      std::snprintf(name, sizeof name, "%s_%06zu.vtk", stem, k);
+      EXPECT_EQ(index["files"][k]["name"], name);
+      EXPECT_NEAR(index["files"][k]["time"].get<double>(), 0.25 * double(k), 1e-12);
+      EXPECT_TRUE(std::filesystem::exists(dir / name)) << name;
+    }
+  }
+  EXPECT_EQ(vtkPoints(dir / "motion_000004.vtk").size(), 500u);
+  // Frame 0 is the chair at its first keyframe: no rotation, translated by (3, 0, 2.2).
+  const TriangleMesh chair = scene.drivers[0].shape.load();
+  const std::vector<Vec3f> posed = vtkPoints(dir / "mesh_000000.vtk");
+  ASSERT_EQ(posed.size(), chair.vertexCount());
+  for (std::size_t v = 0; v < posed.size(); v += 97) {
+    EXPECT_LT((posed[v] - chair.vertices[v] - Vec3f(3.f, 0.f, 2.2f)).norm(), 1e-5f) << v;
+  }
+  EXPECT_NE(vtkPoints(dir / "mesh_000008.vtk"), posed);  // it moved
 }
 
 TEST(Runner, SameSeedGivesBitIdenticalSignatureFilesAtAnyThreadCount) {

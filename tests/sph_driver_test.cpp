@@ -9,6 +9,8 @@
 #include <map>
 #include <set>
 
+#include <nlohmann/json.hpp>
+
 #include "il/core/atomic_file.h"
 #include "il/core/error.h"
 #include "il/scenes/runner.h"
@@ -181,6 +183,16 @@ TEST(SphDriver, FluidFrameAtTimeTHoldsTheStateAtT) {
         meanFrameVelocityZ(s.frames_directory / ("fluid_00000" + std::to_string(k) + ".vtk"));
     EXPECT_NEAR(vz, -9.81 * t, 0.01 * 9.81 * t + 1e-6) << "frame " << k << " (t = " << t << " s)";
   }
+  // The ParaView index gives each frame its time; the boundary series has frame 0 alone.
+  const auto fluid = nlohmann::json::parse(readFile(s.frames_directory / "fluid.vtk.series"));
+  ASSERT_EQ(fluid["files"].size(), 5u);
+  for (std::size_t k = 0; k <= 4; ++k) {
+    EXPECT_EQ(fluid["files"][k]["name"], "fluid_00000" + std::to_string(k) + ".vtk");
+    EXPECT_NEAR(fluid["files"][k]["time"].get<double>(), double(k) / 20.0, 1e-12);
+  }
+  const auto walls = nlohmann::json::parse(readFile(s.frames_directory / "boundary.vtk.series"));
+  ASSERT_EQ(walls["files"].size(), 1u);
+  EXPECT_EQ(walls["files"][0]["time"].get<double>(), 0.0);
 }
 
 TEST(SphDriver, FluidSourcesOutOfTheKillBoxReachAreErrors) {
