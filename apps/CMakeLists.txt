@@ -6,6 +6,7 @@ list(REMOVE_ITEM IL_APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/landscape_main.cpp)
 il_add_module(apps SOURCES ${IL_APP_SOURCES}
   PUBLIC_DEPS il::scenes
   PRIVATE_DEPS CLI11::CLI11 TBB::tbb nlohmann_json::nlohmann_json)
+target_compile_definitions(il_apps PRIVATE IL_VERSION="${PROJECT_VERSION}")
 
 add_executable(landscape landscape_main.cpp)
 target_compile_options(landscape PRIVATE ${IL_WARNINGS})

@@ -18,6 +18,7 @@ int runCli(int argc, char** argv, const scenes::DriverRegistry& drivers) {
       "Interaction landscapes: capture, encode and compare object interactions "
       "(Pirk et al., ACM TOG 2017)."};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("landscape ") + IL_VERSION);
   CommonOptions common;
   common.drivers = drivers;
   CommandSet commands(app, common);

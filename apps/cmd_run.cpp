@@ -1,12 +1,17 @@
 // `landscape run`, `compare` and `info`: one scene, one or two signatures.
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "il/analysis/weight_fitting.h"
 #include "il/apps/command.h"
+#include "il/core/atomic_file.h"
 #include "il/core/error.h"
+#include "il/core/json.h"
 #include "il/landscape/signature.h"
 #include "il/landscape/signature_io.h"
 #include "il/scenes/runner.h"
@@ -48,14 +53,64 @@ void printInfo(const landscape::Signature& sig, const std::string& path) {
 }
 
 struct RunArgs {
-  std::string scene;
+  std::string scene = "pour_cup";
   std::string output = "out";
   bool no_visuals = false;
+  bool dry_run = false;
+  std::vector<std::string> sets;
 };
 
+std::string mib(double bytes) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f MiB", bytes / (1024.0 * 1024.0));
+  return text;
+}
+
+/// `run --dry-run`: everything a run sets up, printed; nothing written.
+void printPlan(const scenes::Scene& scene, const scenes::ScenePlan& plan) {
+  const Aabb& b = plan.interaction_space;
+  std::printf("scene %s (%s)\n", scene.name.c_str(), scene.source.string().c_str());
+  std::printf("  object            %zu vertices, %zu triangles\n", plan.object_vertices,
+              plan.object_triangles);
+  std::printf("  interaction space [%.3g, %.3g] x [%.3g, %.3g] x [%.3g, %.3g] m\n", b.min().x(),
+              b.max().x(), b.min().y(), b.max().y(), b.min().z(), b.max().z());
+  std::printf("  sensors           %zu (%zu surface samples, c = %g, depth <= %d)\n", plan.sensors,
+              plan.surface_samples, scene.sensors.sample_distance, scene.sensors.max_depth);
+  std::printf("  capture           %zu frames, %g s every %g s\n", plan.frames,
+              scene.capture.duration_seconds, scene.capture.dt_seconds);
+  for (std::size_t i = 0; i < plan.drivers.size(); ++i) {
+    const scenes::DriverPlan& d = plan.drivers[i];
+    std::printf("  driver %zu          %s, %zu motion particles at t = 0", i, d.kind.c_str(),
+                d.motion_particles);
+    if (d.kind == "sph") {
+      std::printf(
+          "\n                    %zu fluid + %zu boundary particles (solver %s); inflow adds "
+          "%.0f over the capture; peak memory at most about %s",
+          d.fluid_particles, d.boundary_particles, mib(d.solver_bytes).c_str(), d.inflow_particles,
+          mib(d.peak_bytes_estimate).c_str());
+    }
+    std::printf("\n");
+  }
+  std::printf(
+      "  samples           at most %s (every motion particle in the space at every "
+      "frame)\n",
+      mib(plan.sample_bytes_bound).c_str());
+}
+
+scenes::Scene loadRunScene(const RunArgs& args, const CommonOptions& common) {
+  const std::filesystem::path path = scenes::resolveScenePath(args.scene);
+  if (args.sets.empty()) return scenes::loadScene(path, common.drivers);
+  if (!std::filesystem::exists(path)) throw IoError(path.string() + ": no such scene file");
+  return scenes::parseScene(scenes::applyOverrides(readFile(path), args.sets, path.string()), path,
+                            common.drivers);
+}
+
 void runScene(const RunArgs& args, const CommonOptions& common) {
-  const scenes::Scene scene =
-      scenes::loadScene(scenes::resolveScenePath(args.scene), common.drivers);
+  const scenes::Scene scene = loadRunScene(args, common);
+  if (args.dry_run) {
+    printPlan(scene, scenes::planScene(scene, common.seed));
+    return;
+  }
   scenes::RunOptions options;
   options.output_dir = args.output;
   options.seed = common.seed;
@@ -98,6 +153,45 @@ void compareSignatures(const CompareArgs& args) {
   }
 }
 
+/// The first sentence of `text`, for one-line listings: up to a ". " before a capital
+/// that does not end an abbreviation ("Fig. 9").
+std::string firstSentence(const std::string& text) {
+  for (std::size_t end = text.find(". "); end != std::string::npos;
+       end = text.find(". ", end + 1)) {
+    const bool capital =
+        end + 2 < text.size() && std::isupper(static_cast<unsigned char>(text[end + 2]));
+    const std::size_t word = text.find_last_of(" (", end);
+    const std::string last = text.substr(word == std::string::npos ? 0 : word + 1,
+                                         end - (word == std::string::npos ? 0 : word + 1));
+    if (capital && last != "Fig" && last != "e.g" && last != "i.e" && last != "al") {
+      return text.substr(0, end + 1);
+    }
+  }
+  return text;
+}
+
+/// `landscape list`: the library's scenes and dataset specs, each with its description.
+void listLibrary() {
+  const std::filesystem::path scenesDir = scenes::sceneLibraryDir();
+  const std::filesystem::path datasetsDir = scenesDir.parent_path() / "datasets";
+  const auto print = [](const std::filesystem::path& dir, const char* title, const char* use) {
+    std::vector<std::filesystem::path> files;
+    std::error_code ec;
+    for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+      if (entry.path().extension() == ".json") files.push_back(entry.path());
+    }
+    std::sort(files.begin(), files.end());
+    std::printf("%s (%s; %s)\n", title, dir.string().c_str(), use);
+    for (const auto& file : files) {
+      const auto json = parseJson(readFile(file), file.string());
+      const std::string description = json.value("description", std::string());
+      std::printf("  %-20s %s\n", file.stem().string().c_str(), firstSentence(description).c_str());
+    }
+  };
+  print(scenesDir, "scenes", "landscape run NAME");
+  print(datasetsDir, "datasets", "landscape dataset FILE");
+}
+
 }  // namespace
 
 void registerRunCommands(CommandSet& commands) {
@@ -105,10 +199,23 @@ void registerRunCommands(CommandSet& commands) {
   CLI::App* run = commands.add("run", "Capture a scene and write its signature and visual files",
                                [runArgs, &commands] { runScene(*runArgs, commands.common()); });
   run->add_option("scene", runArgs->scene,
-                  "Scene file, or the name of a library scene (e.g. sweep_chair)")
-      ->required();
-  run->add_option("-o,--output", runArgs->output, "Output folder (created if missing)");
+                  "Scene file, or the name of a library scene (`landscape list`)")
+      ->capture_default_str();
+  run->add_option("-o,--output", runArgs->output, "Output folder (created if missing)")
+      ->capture_default_str();
   run->add_flag("--no-visuals", runArgs->no_visuals, "Write only the signature files and run.json");
+  run->add_option(
+         "--set", runArgs->sets,
+         "Override a scene setting, validated as the file's own: JSON pointer=value, "
+         "e.g. --set capture/duration_seconds=1 --set drivers/0/solver/particle_radius=0.02")
+      ->expected(1)
+      ->take_all();
+  run->add_flag("--dry-run", runArgs->dry_run,
+                "Set the scene up (sensors, drivers, SPH fluid) and print what a run would "
+                "hold, its particle counts and memory; capture nothing, write nothing");
+
+  commands.add("list", "List the library's scenes and dataset specs with their descriptions",
+               [] { listLibrary(); });
 
   auto cmp = std::make_shared<CompareArgs>();
   CLI::App* compare = commands.add("compare", "Print the distance between two signatures",

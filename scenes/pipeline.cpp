@@ -80,6 +80,14 @@ std::string pipelineHash(const TriangleMesh& object, const LandscapeSettings& se
   return h.hex();
 }
 
+std::shared_ptr<const landscape::SensorField> buildSensorField(const TriangleMesh& object,
+                                                               const LandscapeSettings& settings,
+                                                               std::uint64_t seed) {
+  const landscape::InteractionSpace space = settings.interaction_space.resolve(object);
+  return std::make_shared<const landscape::SensorField>(
+      landscape::SensorField::build(object, space, settings.sensors, Rng::mix(seed, 1)));
+}
+
 void capture(drivers::MotionDriver& driver, landscape::Recorder& recorder,
              const ProgressFn& progress, const FrameFn& onFrame) {
   const landscape::CaptureSettings& settings = recorder.capture();
@@ -114,10 +122,7 @@ PipelineResult runPipeline(const TriangleMesh& object, const LandscapeSettings& 
 
   auto start = Clock::now();
   report(options.progress, "sensors", 0.0);
-  const landscape::InteractionSpace space = settings.interaction_space.resolve(object);
-  // Stream 1 of the run seed; drivers use streams 100 + driver index (driverSeed).
-  result.sensor_field = std::make_shared<const landscape::SensorField>(
-      landscape::SensorField::build(object, space, settings.sensors, Rng::mix(identity.seed, 1)));
+  result.sensor_field = buildSensorField(object, settings, identity.seed);
   const SurfaceQuery surface(object);
   report(options.progress, "sensors", 1.0);
   result.timings.sensors = secondsSince(start);

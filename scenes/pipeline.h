@@ -99,6 +99,12 @@ PipelineResult runPipeline(const TriangleMesh& object, const LandscapeSettings& 
                            drivers::MotionDriver& driver, landscape::SignatureIdentity identity,
                            const PipelineOptions& options = {});
 
+/// @brief The sensors runPipeline places around `object` for `settings`, from the run seed
+/// (stream 1 of it; drivers use streams 100 + driver index, driverSeed).
+std::shared_ptr<const landscape::SensorField> buildSensorField(const TriangleMesh& object,
+                                                               const LandscapeSettings& settings,
+                                                               std::uint64_t seed);
+
 /// @brief The capture loop alone: records frame 0 at t = 0, then advances the driver by the
 /// capture step and records, until the duration is reached or the driver is finished;
 /// `onFrame` after every recorded step.

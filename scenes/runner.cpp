@@ -22,6 +22,7 @@
 #include "il/landscape/signature_io.h"
 #include "il/scenes/driver_frames.h"
 #include "il/scenes/run_output.h"
+#include "il/sph/memory_budget.h"
 
 namespace il::scenes {
 namespace {
@@ -204,6 +205,62 @@ nlohmann::json fluidReport(const FluidDrivers& fluids) {
 std::unique_ptr<drivers::MotionDriver> makeDrivers(const Scene& scene, std::uint64_t seed) {
   const TriangleMesh object = scene.object.load();
   return buildDrivers({scene, object, seed, {}}, nullptr);
+}
+
+ScenePlan planScene(const Scene& scene, std::optional<std::uint64_t> seed) {
+  const std::uint64_t runSeed = seed.value_or(scene.seed);
+  const TriangleMesh object = scene.object.load();
+  const landscape::InteractionSpace space =
+      scene.interaction_space.resolve(object, scene.source.string() + ": /interaction_space");
+  FluidDrivers fluids;
+  const auto root = buildDrivers({scene, object, runSeed, {}}, &fluids);
+  const auto sensors = buildSensorField(object, scene.landscapeSettings(), runSeed);
+
+  ScenePlan plan;
+  plan.interaction_space = space.box;
+  plan.object_vertices = object.vertexCount();
+  plan.object_triangles = object.triangleCount();
+  plan.sensors = sensors->sensors().size();
+  plan.surface_samples = sensors->surfaceSamples().size();
+  plan.frames = static_cast<std::size_t>(
+                    std::floor(scene.capture.duration_seconds / scene.capture.dt_seconds + 1e-9)) +
+                1;
+  std::vector<const drivers::MotionDriver*> leaves{root.get()};
+  if (const auto* composite = dynamic_cast<const drivers::CompositeDriver*>(root.get())) {
+    leaves.clear();
+    for (std::size_t i = 0; i < composite->size(); ++i) leaves.push_back(&composite->child(i));
+  }
+  std::size_t motion = 0;
+  for (const drivers::MotionDriver* d : leaves) {
+    DriverPlan p;
+    p.kind = d->kind();
+    p.motion_particles = d->particles().size();
+    if (const auto* fluid = dynamic_cast<const drivers::SphDriver*>(d)) {
+      const sph::Solver& s = fluid->solver();
+      p.fluid_particles = s.particleCount();
+      p.boundary_particles = s.boundaryPositions().size();
+      const sph::Solver::MemoryUsage m = s.memoryUsage();
+      p.solver_bytes = double(m.fluidBytes + m.boundaryBytes + m.neighborBytes);
+      const double duration = scene.capture.duration_seconds;
+      for (const auto& e : fluid->flow().emitters()) {
+        const double from = std::min(e->timing().start_seconds, duration);
+        const double to = std::min(e->timing().stop_seconds, duration);
+        p.inflow_particles += e->particlesPerSecond() * std::max(0.0, to - from);
+      }
+      if (const sph::WindTunnel* tunnel = fluid->flow().windTunnel()) {
+        p.inflow_particles += tunnel->particlesPerSecond() * duration;
+      }
+      p.peak_bytes_estimate =
+          sph::estimateMemory(s.settings(), double(p.fluid_particles) + p.inflow_particles,
+                              double(p.boundary_particles))
+              .bytes;
+    }
+    motion += p.motion_particles;
+    plan.drivers.push_back(std::move(p));
+  }
+  plan.sample_bytes_bound =
+      double(plan.frames) * double(motion) * double(sizeof(landscape::TrajectorySample));
+  return plan;
 }
 
 RunResult runScene(const Scene& scene, const RunOptions& options) {

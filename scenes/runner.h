@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "il/core/closest_point.h"
 #include "il/core/progress.h"
@@ -36,6 +38,36 @@ struct RunResult {
   std::shared_ptr<const landscape::SensorField> sensor_field;
   TriangleMesh object;
 };
+
+/// What one of a scene's drivers holds at t = 0.
+struct DriverPlan {
+  std::string kind;
+  std::size_t motion_particles = 0;
+  /// SPH drivers: the solver's particles, the bytes its arrays hold now, and the memory
+  /// budget's estimate of a run's peak (sph/memory_budget.h).
+  std::size_t fluid_particles = 0, boundary_particles = 0;
+  /// Particles the emitters and the tunnel inlet add over the capture at their nominal
+  /// rates (before sinks, lifetimes and outlets delete any).
+  double inflow_particles = 0;
+  double solver_bytes = 0;
+  /// The budget's peak estimate for the t = 0 fluid plus every inflowing particle: an upper
+  /// bound wherever fluid is also deleted.
+  double peak_bytes_estimate = 0;
+};
+
+/// @brief What running a scene would set up, found by setting it up without capturing:
+/// the scene validated, the object loaded and placed, the sensors built, every driver
+/// constructed (SPH fluid filled). Nothing is written.
+struct ScenePlan {
+  Aabb interaction_space;
+  std::size_t object_vertices = 0, object_triangles = 0;
+  std::size_t sensors = 0, surface_samples = 0;
+  std::size_t frames = 0;  ///< capture frames, t = 0 included (fewer if a driver finishes)
+  std::vector<DriverPlan> drivers;
+  /// Recorder memory if every motion particle were inside the space at every frame.
+  double sample_bytes_bound = 0;
+};
+ScenePlan planScene(const Scene& scene, std::optional<std::uint64_t> seed = std::nullopt);
 
 /// Builds the scene's drivers (a CompositeDriver when there are several), seeded from `seed`.
 std::unique_ptr<drivers::MotionDriver> makeDrivers(const Scene& scene, std::uint64_t seed);

@@ -343,6 +343,7 @@ Scene parseScene(const std::string& text, const std::filesystem::path& source,
   ObjectReader root(j, "", file);
   s.name = source.stem().string();
   root.optional("name", s.name);
+  root.optional("description", s.description);
   root.optional("seed", s.seed);
 
   ObjectReader object = root.object("object");
@@ -444,6 +445,62 @@ Scene parseScene(const std::string& text, const std::filesystem::path& source,
   for (const auto& f : customFiles) hasher.updateFile(f);
   s.hash = hasher.hex();
   return s;
+}
+
+std::string applyOverrides(const std::string& text, const std::vector<std::string>& overrides,
+                           const std::string& source) {
+  if (overrides.empty()) return text;
+  nlohmann::ordered_json doc = parseJson<nlohmann::ordered_json>(text, source);
+  for (const std::string& item : overrides) {
+    const std::string where = "--set '" + item + "'";
+    const std::size_t eq = item.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      throw ConfigError(where + ": expected pointer=value, e.g. capture/duration_seconds=1");
+    }
+    std::string pointer(item, 0, eq);
+    if (pointer[0] != '/') pointer = std::string(1, '/').append(pointer);
+    const std::string valueText = item.substr(eq + 1);
+    nlohmann::ordered_json value;
+    try {
+      value = parseJson<nlohmann::ordered_json>(valueText, where);
+    } catch (const IoError&) {
+      value = valueText;  // not JSON: the text itself, e.g. a mesh name
+    }
+    // Walked by hand rather than with json_pointer: nlohmann would fill a skipped array
+    // index with nulls and turn a number into an object without a word.
+    nlohmann::ordered_json* node = &doc;
+    std::string walked;
+    std::size_t pos = 1;
+    while (pos <= pointer.size()) {
+      const std::size_t next = std::min(pointer.find('/', pos), pointer.size());
+      std::string token;  // with RFC 6901's escapes ~1 = '/' and ~0 = '~' undone
+      for (std::size_t k = pos; k < next; ++k) {
+        if (pointer[k] == '~' && k + 1 < next && (pointer[k + 1] == '0' || pointer[k + 1] == '1')) {
+          token += pointer[++k] == '1' ? '/' : '~';
+        } else {
+          token += pointer[k];
+        }
+      }
+      if (token.empty()) throw ConfigError(where + ": empty key in " + pointer);
+      if (node->is_array()) {
+        const bool digits = token.find_first_not_of("0123456789") == std::string::npos;
+        if (!digits || token.size() > 18 || std::stoull(token) >= node->size()) {
+          throw ConfigError(where + ": " + (walked.empty() ? "/" : walked) + " has " +
+                            std::to_string(node->size()) + " elements; no element '" + token + "'");
+        }
+        node = &(*node)[std::stoull(token)];
+      } else if (node->is_object() || node->is_null()) {
+        node = &(*node)[token];
+      } else {
+        throw ConfigError(where + ": " + walked + " is " + node->type_name() +
+                          ", not an object or array");
+      }
+      walked += "/" + token;
+      pos = next + 1;
+    }
+    *node = std::move(value);
+  }
+  return doc.dump(2);
 }
 
 Scene loadScene(const std::filesystem::path& path, const DriverRegistry& drivers) {

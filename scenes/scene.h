@@ -138,6 +138,8 @@ struct OutputSpec {
 
 struct Scene {
   std::string name;
+  /// What the scene shows, for people (`landscape list` prints its first sentence).
+  std::string description;
   std::uint64_t seed = 1;
   MeshSpec object;
   InteractionSpaceSpec interaction_space;
@@ -164,6 +166,17 @@ Scene loadScene(const std::filesystem::path& path, const DriverRegistry& drivers
 /// Same from JSON text; `source` names the file for messages and resolves relative paths.
 Scene parseScene(const std::string& text, const std::filesystem::path& source,
                  const DriverRegistry& drivers = {});
+
+/// @brief `text` (a scene's JSON) with settings replaced, for the CLI's `--set`. Each
+/// override is `pointer=value`: a JSON pointer into the document, with or without its
+/// leading '/' ("capture/duration_seconds=1", "/drivers/0/solver/particle_radius=0.02"),
+/// and a JSON value ("1", "true", "[0, 0, 1]", "\"builtin:cup\"") or, when the text is not
+/// JSON, that text as a string (`object/mesh=builtin:cup`). Missing object keys are added
+/// (and then validated as the file's own: a misspelt key is an unknown key); array
+/// elements must exist.
+/// @throw ConfigError naming the override and what is wrong with it.
+std::string applyOverrides(const std::string& text, const std::vector<std::string>& overrides,
+                           const std::string& source);
 
 /// @brief Folder of the built-in scene library: $IL_SCENE_LIBRARY when set, else
 /// `../share/interaction_landscapes/scenes/library` beside the running program when it

@@ -121,5 +121,25 @@ check "run walk_floor writes a signature" test -s "$out/walk/signature.sig"
 printf '{"object": {"mesh": "builtin:floor"}, "drivers": [{"type": "skinned", "rig": "humanoid", "action": "jump"}]}' > "$out/jump.json"
 expect_error "unknown rig action" "/drivers/0/action" run "$out/jump.json" -o "$out/x"
 
+# Ergonomics: version, the library listing, dry runs and --set overrides.
+check "--version prints the version" test "$("$bin" --version)" = "landscape 0.2.0"
+"$bin" list > "$out/list.txt"
+check "list exits 0" test $? -eq 0
+check "list names pour_cup with its description" grep -q "^  pour_cup  *The default scene" "$out/list.txt"
+check "list names the dataset specs" grep -q "^  seating  *Sitting only" "$out/list.txt"
+"$bin" run --dry-run -o "$out/dry" > "$out/dry.txt" 2>&1
+check "run without a scene is pour_cup" grep -q "^scene pour_cup" "$out/dry.txt"
+check "a dry run counts the SPH particles" grep -q "boundary particles" "$out/dry.txt"
+check "a dry run writes nothing" test ! -e "$out/dry"
+"$bin" run sweep_chair --dry-run --set capture/duration_seconds=1 --set /drivers/0/particle_count=500 > "$out/set.txt" 2>&1
+check "--set changes the capture" grep -q "41 frames, 1 s" "$out/set.txt"
+check "--set changes the driver" grep -q "rigid, 500 motion particles" "$out/set.txt"
+"$bin" run sweep_chair -o "$out/set" -q --no-visuals --set capture/duration_seconds=0.5 > /dev/null 2>&1
+check "a run with --set records its frames" grep -q '"frames": 21' "$out/set/run.json"
+expect_error "--set of an unknown key" "/capture/duraton_seconds: unknown key" run sweep_chair --dry-run --set capture/duraton_seconds=1
+expect_error "--set past an array" "--set 'drivers/3/particle_count=1': /drivers has 1 elements" run sweep_chair --dry-run --set drivers/3/particle_count=1
+expect_error "--set of a wrong type" "/capture/duration_seconds" run sweep_chair --dry-run --set capture/duration_seconds=long
+expect_error "--set without a value" "expected pointer=value" run sweep_chair --dry-run --set capture
+
 echo "$passed passed, $fail failed"
 test $fail -eq 0

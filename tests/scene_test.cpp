@@ -4,6 +4,8 @@
 
 #include <filesystem>
 
+#include <nlohmann/json.hpp>
+
 #include "il/core/atomic_file.h"
 #include "il/core/error.h"
 
@@ -203,6 +205,45 @@ TEST(Scene, FluidLibraryScenesLoad) {
     const Scene s = loadScene(resolveScenePath(name));
     EXPECT_EQ(s.drivers[0].type, "sph") << name;
   }
+}
+
+}  // namespace
+}  // namespace il::scenes
+
+namespace il::scenes {
+namespace {
+
+TEST(SceneOverrides, SetValuesAddKeysAndRefuseWhatCannotBeSet) {
+  const std::string text =
+      R"({"object": {"mesh": "builtin:chair"}, "drivers": [{"type": "rigid", "mesh": "builtin:box",
+          "keyframes": [{"time_seconds": 0}]}], "a/b": 1})";
+  const auto set = [&](std::vector<std::string> overrides) {
+    return nlohmann::json::parse(applyOverrides(text, overrides, "s.json"));
+  };
+  const auto j = set({"object/mesh=builtin:cup", "/drivers/0/particle_count=500",
+                      "capture/duration_seconds=1.5", "a~1b=[1, 2]", "drivers/0/mesh=\"x=y\""});
+  EXPECT_EQ(j["object"]["mesh"], "builtin:cup");  // not JSON: the text as a string
+  EXPECT_EQ(j["drivers"][0]["particle_count"], 500);
+  EXPECT_EQ(j["capture"]["duration_seconds"], 1.5);  // a missing object is added
+  EXPECT_EQ(j["a/b"], nlohmann::json::array({1, 2}));  // ~1 is '/'
+  EXPECT_EQ(j["drivers"][0]["mesh"], "x=y");          // the first '=' splits
+  EXPECT_EQ(applyOverrides(text, {}, "s.json"), text);
+  const auto refused = [&](const std::string& item, const std::string& says) {
+    try {
+      applyOverrides(text, {item}, "s.json");
+      ADD_FAILURE() << item << ": no error";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+    }
+  };
+  refused("drivers/1/mesh=x", "/drivers has 1 elements; no element '1'");
+  refused("drivers/first/mesh=x", "no element 'first'");
+  refused("object/mesh/name=x", "/object/mesh is string, not an object or array");
+  refused("=1", "expected pointer=value");
+  refused("capture//dt=1", "empty key");
+  // The result is validated as a file: a misspelt key is an unknown key.
+  EXPECT_THROW(parseScene(applyOverrides(text, {"capture/durations=1"}, "s.json"), "s.json"),
+               ConfigError);
 }
 
 }  // namespace
