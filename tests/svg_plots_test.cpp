@@ -534,15 +534,26 @@ TEST(SignatureSvg, SixPanelsWithBarsPerBinAndOneLinePerPrefix) {
   writeSignatureSvg(path, sig);
   const Document doc = readPlot(path);
   ASSERT_EQ(doc.error, "");
-  EXPECT_EQ(doc.count("g", ""), 6u * 3u);  // panel, bars, prefixes
+  EXPECT_EQ(doc.count("g", ""), 6u * 4u + 1u);  // panel, y axis, bars, prefixes; the legend
   EXPECT_EQ(doc.count("rect", "bars"), 6u * 8u);
   const auto lines = doc.find("polyline", "prefixes");
   ASSERT_EQ(lines.size(), 6u * 2u);  // spans but the last, which the bars show
   for (int line : lines) EXPECT_EQ(pointCount(doc, line), 8u);
+  // Each span its own colour, the same in every panel and in the legend.
+  const auto stroke = [&](int e) { return doc.elements[e].attributes.at("stroke"); };
+  EXPECT_NE(stroke(lines[0]), stroke(lines[1]));
+  EXPECT_EQ(stroke(lines[0]), stroke(lines[2]));
+  const auto legend = doc.find("line", "legend");
+  ASSERT_EQ(legend.size(), 2u);
+  EXPECT_EQ(stroke(legend[0]), stroke(lines[0]));
+  EXPECT_EQ(doc.count("text", "yaxis"), 6u * 3u);  // 0, half and the top of each panel
   const std::string texts = doc.texts();
   EXPECT_THAT(texts, HasSubstr("sweep &lt;chair&gt;"));
   EXPECT_THAT(texts, HasSubstr("3 of 12 sensors active"));
   EXPECT_THAT(texts, HasSubstr("mapped value"));
+  EXPECT_THAT(texts, HasSubstr("0%"));
+  EXPECT_THAT(texts, HasSubstr("span 1: t ≤ "));
+  EXPECT_THAT(texts, HasSubstr("bars: whole capture, t ≤ "));
   for (int a = 0; a < kAttributeCount; ++a) {
     EXPECT_THAT(texts, HasSubstr(attributeName(static_cast<Attribute>(a))));
   }
