@@ -6,15 +6,17 @@
 // growth, whatever its height.
 //
 // The tank and block are SPlisHSPlasH's DamBreakModel in this project's frame (z up): a
-// 4 x 1.5 x 3 m tank, a 1 m cube of water 0.05 m from the back wall and centred in depth,
-// at a coarser radius (r = 0.025 m, ~8,000 particles) than the benchmark's 0.0125 m.
+// 4 x 1.5 x 3 m tank, a 1 m cube of water 0.05 m from the back wall and the floor and
+// centred in depth, at the peer file's own radius (r = 0.025 m: 19^3 = 6,859 particles).
 //
-// Measured (DFSPH, 1.5 s): no step gains energy; 74.5 % of E0 is left at the end. The front
-// still runs up the far wall to the 3 m ceiling at 0.72 s (89 of 7,600 particles above 2 m),
-// so that run-up is not energy the solver makes: it is the wall jet of frictionless Akinci
-// walls (no boundary viscosity), which SPlisHSPlasH's standard viscosity with its boundary
-// term slows to 1.87 m. WCSPH gives the same picture (73.9 %, 2.99 m) in 3x the steps and
-// is left out to keep the suite short.
+// Measured (DFSPH, 1.5 s, 478 steps): no step gains energy; 72.2 % of E0 is left at the end.
+// The front still runs up the far wall to the 3 m ceiling at 0.70 s (122 of 6,859 particles
+// above 2 m), so that run-up is not energy the solver makes. The likely cause is the wall
+// jet along frictionless walls: the Akinci boundary here has no boundary viscosity, whereas
+// SPlisHSPlasH's standard viscosity has a boundary term (its run-up peaks at 1.87 m, issue
+// 13); not verified against the peer in this test. WCSPH gives the same picture (73.9 %,
+// 2.99 m, measured on a block 0.05 m lower) in 3x the steps and is left out to keep the
+// suite short.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -49,8 +51,10 @@ EnergyTrace collapse(const std::string& pressureSolver, double seconds) {
   Solver solver(s);
   solver.addBoundary(makeBoxMesh(Aabb(Vec3f(0, 0, 0), Vec3f(4.f, 1.5f, 3.f))), "tank");
   EnergyTrace t;
-  t.particles =
-      solver.addFluidBlock(Aabb(Vec3f(0.05f, 0.25f, 0.f), Vec3f(1.05f, 1.25f, 1.f)), Vec3f::Zero());
+  const float r = float(s.particle_radius);  // the cube less r a side: the peer's 19^3
+  t.particles = solver.addFluidBlock(
+      Aabb(Vec3f(0.05f + r, 0.25f + r, 0.05f + r), Vec3f(1.05f - r, 1.25f - r, 1.05f - r)),
+      Vec3f::Zero());
   t.initial = energy(solver);
   solver.addStepCallback([&](const Solver& sv) {
     const double gain = energy(sv) - t.initial;
@@ -86,7 +90,7 @@ TEST(SphEnergy, CollapsingColumnNeverGainsEnergy) {
         solver, t.particles, t.steps, t.initial, t.maxGain, 100 * t.maxGain / t.initial,
         t.maxGainTime, t.final, 100 * t.final / t.initial, t.maxHeight, t.maxHeightTime,
         t.mostAbove15, t.mostAbove2);
-    ASSERT_GT(t.particles, 7000u);
+    ASSERT_EQ(t.particles, 6859u);
     // The pressure solves leave density errors of 0.05 % (DFSPH) to ~1 % (WCSPH) of rest:
     // the fluid's compression energy is far below 0.5 % of E0.
     EXPECT_LT(t.maxGain, 0.005 * t.initial) << solver;

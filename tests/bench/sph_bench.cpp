@@ -154,10 +154,11 @@ void BM_DfsphPairSums(benchmark::State& state) {
 }
 BENCHMARK(BM_DfsphPairSums)->ArgName("avx2")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
-// SPlisHSPlasH's DamBreakModel: a 1 m water cube (39^3 = 59,319 particles of r = 0.0125 m,
-// as SPlisHSPlasH counts it) in the corner of a 4 x 3 x 1.5 m tank. The 40^3 lattice of the
-// 1 m cube loses its layers r from the three walls (the boundary rest distance), as in
-// scenes/library/dam_break.json.
+// SPlisHSPlasH's DamBreakModel (data/Scenes/DamBreakModel.json, y up there) in this frame,
+// z up, as scenes/library/dam_break.json: a 4 m long, 1.5 m deep, 3 m tall tank; the 1 m
+// water cube 0.05 m from the back wall (x) and the floor, centred in depth. The block is
+// the cube shrunk by r on every side, so that the lattice holds the 39^3 = 59,319 particles
+// of r = 0.0125 m that SPlisHSPlasH samples in it.
 std::unique_ptr<Solver> damBreak() {
   SolverSettings s;
   s.particle_radius = kRadius;
@@ -170,8 +171,11 @@ std::unique_ptr<Solver> damBreak() {
   s.max_time_step_seconds = 0.005;
   s.viscosity = 0.01;
   auto solver = std::make_unique<Solver>(s);
-  solver->addBoundary(makeBoxMesh(il::Aabb(Vec3f(0, 0, 0), Vec3f(4, 3, 1.5f))), "tank");
-  solver->addFluidBlock(il::Aabb(Vec3f(0, 0, 0), Vec3f(1, 1, 1)), Vec3f::Zero());
+  solver->addBoundary(makeBoxMesh(il::Aabb(Vec3f(0, 0, 0), Vec3f(4, 1.5f, 3))), "tank");
+  const float r = float(kRadius);
+  solver->addFluidBlock(
+      il::Aabb(Vec3f(0.05f + r, 0.25f + r, 0.05f + r), Vec3f(1.05f - r, 1.25f - r, 1.05f - r)),
+      Vec3f::Zero());
   return solver;
 }
 
