@@ -52,7 +52,13 @@ scenes::DatasetSpec specFromArgs(const DatasetArgs& a, const CommonOptions& comm
                           "override it)");
       }
     }
-    spec = scenes::loadDatasetSpec(a.spec);
+    // A library spec by name ("seating"), as `landscape list` shows them, or a file.
+    const fs::path library =
+        scenes::sceneLibraryDir().parent_path() / "datasets" / (a.spec + ".json");
+    std::error_code ec;
+    const bool byName = !fs::exists(a.spec, ec) && a.spec.find('/') == std::string::npos &&
+                        fs::is_regular_file(library, ec);
+    spec = scenes::loadDatasetSpec(byName ? library : fs::path(a.spec));
   } else {
     if (a.scene.empty()) throw ConfigError("dataset: give a SPEC.json or --scene");
     if (a.objects.empty()) throw ConfigError("dataset: --objects is required with --scene");
@@ -178,7 +184,9 @@ void registerDatasetCommands(CommandSet& commands) {
       "Run scene templates over a collection of objects (and arrangement variants) into a "
       "dataset folder; resumable, shardable",
       [a, &commands] { runDatasetCommand(*a, commands.common()); });
-  ds->add_option("spec", a->spec, "Dataset spec file (template, objects, labels, variants)");
+  ds->add_option("spec", a->spec,
+                 "Dataset spec file (template, objects, labels, variants), or the name of a "
+                 "library spec (`landscape list`)");
   ds->add_option("--scene", a->scene, "Template scene file or library scene name");
   ds->add_option("--objects", a->objects,
                  "Objects: globs ('meshes/**/*.obj'), files or builtin:<name>; several may "

@@ -189,7 +189,7 @@ void listLibrary() {
     }
   };
   print(scenesDir, "scenes", "landscape run NAME");
-  print(datasetsDir, "datasets", "landscape dataset FILE");
+  print(datasetsDir, "datasets", "landscape dataset NAME -o DS");
 }
 
 }  // namespace

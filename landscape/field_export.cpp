@@ -7,6 +7,7 @@
 #include <openvdb/openvdb.h>
 
 #include "il/core/atomic_file.h"
+#include "il/core/vtk.h"
 
 namespace il::landscape {
 
@@ -74,6 +75,44 @@ void writeFieldsVdb(const std::filesystem::path& path, const SensorField& field,
     for (auto& a : g.attributes) grids.push_back(a);
   }
   writeFileAtomically(path, [&](std::ostream& os) { openvdb::io::Stream(os).write(grids); });
+}
+
+void writeFieldsVtk(const std::filesystem::path& path, const SensorField& field,
+                    const std::vector<SensorCellData>& fields, int fieldResolution) {
+  const std::vector<Sensor>& sensors = field.sensors();
+  std::vector<Aabb> boxes;
+  vtk::Field velocity{"velocity", 3, {}}, samples{"samples", 1, {}}, weight{"weight", 1, {}};
+  vtk::Field level{"level", 1, {}}, sensorIndex{"sensor", 1, {}};
+  std::vector<vtk::Field> attributes;
+  for (int a = 0; a < kAttributeCount; ++a) {
+    attributes.push_back({std::string(attributeName(Attribute(a))), 1, {}});
+  }
+  const int res = fieldResolution;
+  for (const SensorCellData& data : fields) {
+    if (data.sensor < 0 || static_cast<std::size_t>(data.sensor) >= sensors.size()) continue;
+    const Sensor& sensor = sensors[data.sensor];
+    const Vec3f cell = sensor.extent() / static_cast<float>(res);
+    for (std::size_t n = 0; n < data.cells.size(); ++n) {
+      const int c = data.cells[n];  // x fastest, as the encoder numbers them
+      const Vec3f lo =
+          sensor.box.min() +
+          cell.cwiseProduct(Vec3f(float(c % res), float((c / res) % res), float(c / (res * res))));
+      boxes.emplace_back(lo, lo + cell);
+      const Vec3f& u = data.vectors[n];
+      velocity.values.insert(velocity.values.end(), {u.x(), u.y(), u.z()});
+      for (int a = 0; a < kAttributeCount; ++a)
+        attributes[a].values.push_back(data.attributes[n][a]);
+      samples.values.push_back(n < data.counts.size() ? float(data.counts[n]) : 0.f);
+      weight.values.push_back(n < data.weights.size() ? data.weights[n] : 0.f);
+      level.values.push_back(float(sensor.level));
+      sensorIndex.values.push_back(float(data.sensor));
+    }
+  }
+  std::vector<vtk::Field> cellFields{std::move(velocity)};
+  for (vtk::Field& f : attributes) cellFields.push_back(std::move(f));
+  for (vtk::Field* f : {&samples, &weight, &level, &sensorIndex})
+    cellFields.push_back(std::move(*f));
+  vtk::writeBoxes(path, boxes, cellFields);
 }
 
 }  // namespace il::landscape

@@ -19,4 +19,12 @@ namespace il::landscape {
 void writeFieldsVdb(const std::filesystem::path& path, const SensorField& field,
                     const std::vector<SensorCellData>& fields, int fieldResolution);
 
+/// @brief The same cells for ParaView, which opens no .vdb in Debian's build: a legacy VTK
+/// UNSTRUCTURED_GRID of one voxel per active cell (at its world box, whatever the level),
+/// with cell fields "velocity" (u), each raw attribute by name, "samples" (count), "weight"
+/// (histogram weight), "level" and "sensor". Threshold on "level" shows one octree level.
+/// Written atomically. @throw IoError naming the file.
+void writeFieldsVtk(const std::filesystem::path& path, const SensorField& field,
+                    const std::vector<SensorCellData>& fields, int fieldResolution);
+
 }  // namespace il::landscape

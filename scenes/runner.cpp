@@ -277,7 +277,8 @@ RunResult runScene(const Scene& scene, const RunOptions& options) {
   auto driver =
       buildDrivers({scene, object, seed, visuals ? dir : std::filesystem::path()}, &fluids);
   PipelineOptions pipelineOptions;
-  pipelineOptions.keep_fields = (visuals && scene.output.fields_vdb) || options.keep_fields;
+  pipelineOptions.keep_fields =
+      (visuals && (scene.output.fields_vdb || scene.output.fields_vtk)) || options.keep_fields;
   pipelineOptions.progress = options.progress;
   std::optional<DriverFrames> frames;
   if (visuals && scene.output.particles_vtk_fps > 0) {
@@ -314,6 +315,10 @@ RunResult runScene(const Scene& scene, const RunOptions& options) {
       if (scene.output.object_vtk) vtk::writeMesh(dir / "object.vtk", object);
       if (scene.output.sensors_vtk) writeSensors(dir / "sensors.vtk", recorder);
       if (scene.output.trajectories_vtk) writeTrajectories(dir / "trajectories.vtk", recorder);
+      if (scene.output.fields_vtk) {
+        landscape::writeFieldsVtk(dir / "fields.vtk", field, run.fields,
+                                  scene.encoder.field_resolution);
+      }
       if (scene.output.fields_vdb) {
         landscape::writeFieldsVdb(dir / "fields.vdb", field, run.fields,
                                   scene.encoder.field_resolution);

@@ -422,6 +422,7 @@ Scene parseScene(const std::string& text, const std::filesystem::path& source,
   output.optional("sensors_vtk", s.output.sensors_vtk);
   output.optional("trajectories_vtk", s.output.trajectories_vtk);
   output.optional("fields_vdb", s.output.fields_vdb);
+  output.optional("fields_vtk", s.output.fields_vtk);
   output.optional("sensor_index_vdb", s.output.sensor_index_vdb);
   output.optional("particles_vtk_fps", s.output.particles_vtk_fps);
   if (!std::isfinite(s.output.particles_vtk_fps) || s.output.particles_vtk_fps < 0.0) {

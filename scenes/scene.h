@@ -131,8 +131,10 @@ struct OutputSpec {
   bool sensors_vtk = true;
   bool trajectories_vtk = true;
   bool fields_vdb = true;
+  /// fields.vtk: the same cells as voxels with cell fields, for ParaView.
+  bool fields_vtk = true;
   bool sensor_index_vdb = true;
-  /// Fluid frames (VTK) per second of each sph driver, under particles_<driver>/; 0 = none.
+  /// Frames (VTK) per second of every driver, under particles_<driver>/; 0 = none.
   double particles_vtk_fps = 0.0;
 };
 

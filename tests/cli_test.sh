@@ -127,6 +127,8 @@ check "--version prints the version" test "$("$bin" --version)" = "landscape 0.2
 check "list exits 0" test $? -eq 0
 check "list names pour_cup with its description" grep -q "^  pour_cup  *The default scene" "$out/list.txt"
 check "list names the dataset specs" grep -q "^  seating  *Sitting only" "$out/list.txt"
+"$bin" dataset seating -o "$out/seating" --shard 0/9 -q > /dev/null 2> "$out/err"
+check "dataset takes a library spec by name" grep -q '"label":"chair"' "$out/seating/index.jsonl"
 "$bin" run --dry-run -o "$out/dry" > "$out/dry.txt" 2>&1
 check "run without a scene is pour_cup" grep -q "^scene pour_cup" "$out/dry.txt"
 check "a dry run counts the SPH particles" grep -q "boundary particles" "$out/dry.txt"

@@ -37,8 +37,9 @@ TEST(Runner, WritesSignatureAndVisualFiles) {
   EXPECT_GT(r.signature.full().active_sensors, 10u);
   EXPECT_EQ(r.signature.stats.frames, 81u);  // t = 0, 0.025, ..., 2.0
   EXPECT_GT(r.signature.stats.sensors, 1000u);
-  for (const char* name : {"signature.sig.json", "signature.sig", "run.json", "object.vtk",
-                           "sensors.vtk", "trajectories.vtk", "fields.vdb", "sensor_index.vdb"}) {
+  for (const char* name :
+       {"signature.sig.json", "signature.sig", "run.json", "object.vtk", "sensors.vtk",
+        "trajectories.vtk", "fields.vtk", "fields.vdb", "sensor_index.vdb"}) {
     EXPECT_TRUE(std::filesystem::exists(options.output_dir / name)) << name;
   }
   const auto fromJson = landscape::readSignature(options.output_dir / "signature.sig.json");
@@ -94,6 +95,39 @@ TEST(Runner, MotionAndMeshFramesAreParaViewSeriesWithTheirTimes) {
     EXPECT_LT((posed[v] - chair.vertices[v] - Vec3f(3.f, 0.f, 2.2f)).norm(), 1e-5f) << v;
   }
   EXPECT_NE(vtkPoints(dir / "mesh_000008.vtk"), posed);  // it moved
+}
+
+TEST(Runner, FieldsVtkHoldsEveryActiveCellAtItsWorldBox) {
+  RunOptions options;
+  options.output_dir = kDir / "fields_vtk";
+  options.keep_fields = true;
+  const RunResult r = runScene(quickScene(), options);
+  std::size_t cells = 0;
+  for (const auto& f : r.fields) cells += f.cells.size();
+  ASSERT_GT(cells, 1000u);
+  const auto path = options.output_dir / "fields.vtk";
+  const std::vector<Vec3f> corners = vtkPoints(path);
+  ASSERT_EQ(corners.size(), 8 * cells);
+  const std::string text = readFile(path);
+  EXPECT_NE(text.find("CELL_DATA " + std::to_string(cells) + "\n"), std::string::npos);
+  for (const char* field : {"velocity 3 ", "dilatation 1 ", "orientation 1 ", "samples 1 ",
+                            "weight 1 ", "level 1 ", "sensor 1 "}) {
+    EXPECT_NE(text.find(std::string("\n") + field + std::to_string(cells) + " float"),
+              std::string::npos)
+        << field;
+  }
+  // Voxel 0 is the first active cell of the first field: its min corner is the sensor's
+  // corner plus the cell's offset (x fastest), its max corner one cell further.
+  const auto& f = r.fields[0];
+  const landscape::Sensor& sensor = r.sensor_field->sensors()[f.sensor];
+  const int res = quickScene().encoder.field_resolution;
+  const int c = f.cells[0];
+  const Vec3f size = sensor.extent() / float(res);
+  const Vec3f lo =
+      sensor.box.min() +
+      size.cwiseProduct(Vec3f(float(c % res), float((c / res) % res), float(c / (res * res))));
+  EXPECT_LT((corners[0] - lo).norm(), 1e-5f);
+  EXPECT_LT((corners[7] - (lo + size)).norm(), 1e-5f);
 }
 
 TEST(Runner, SameSeedGivesBitIdenticalSignatureFilesAtAnyThreadCount) {
