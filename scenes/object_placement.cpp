@@ -17,20 +17,6 @@ Eigen::Matrix3d axisRotation(const Vec3d& axis, double degrees) {
   return Eigen::AngleAxisd(degrees * kDegree, axis).toRotationMatrix();
 }
 
-/// Turns the file's up axis onto +z with a right-handed quarter turn (y-up: about +x;
-/// x-up: about -y), so that the file's forward axes stay in the horizontal plane.
-Eigen::Matrix3d upRotation(UpAxis up) {
-  switch (up) {
-    case UpAxis::Y:
-      return axisRotation(Vec3d::UnitX(), 90.0);
-    case UpAxis::X:
-      return axisRotation(Vec3d::UnitY(), -90.0);
-    case UpAxis::Z:
-      break;
-  }
-  return Eigen::Matrix3d::Identity();
-}
-
 Eigen::Matrix3d arrangementRotation(const Arrangement& a) {
   return axisRotation(Vec3d::UnitY(), a.tilt_y_deg) * axisRotation(Vec3d::UnitX(), a.tilt_x_deg) *
          axisRotation(Vec3d::UnitZ(), a.rotate_deg);
@@ -138,6 +124,18 @@ std::string threeDigits(int degrees) {
 }
 
 }  // namespace
+
+Eigen::Matrix3d upRotation(UpAxis up) {
+  switch (up) {
+    case UpAxis::Y:
+      return axisRotation(Vec3d::UnitX(), 90.0);
+    case UpAxis::X:
+      return axisRotation(Vec3d::UnitY(), -90.0);
+    case UpAxis::Z:
+      break;
+  }
+  return Eigen::Matrix3d::Identity();
+}
 
 std::string_view upAxisName(UpAxis a) {
   switch (a) {

@@ -25,6 +25,9 @@ enum class UpAxis { X, Y, Z };
 std::string_view upAxisName(UpAxis a);
 /// @throw ConfigError naming `where` and the value (valid: x, y, z).
 UpAxis upAxisFromName(std::string_view name, const std::string& where);
+/// @brief Turns `up` onto +z with a right-handed quarter turn (y-up: +90 degrees about x;
+/// x-up: -90 degrees about y), so that the other two axes stay horizontal.
+Eigen::Matrix3d upRotation(UpAxis up);
 
 /// How the uniform scale is chosen.
 enum class FitRule {

@@ -85,6 +85,10 @@ struct SkinnedSpec {
   std::string clip;            ///< file: clip name; empty: clip_index
   std::size_t clip_index = 0;  ///< file: clip index when no name is given
   std::string units = "m";     ///< file: unit of its coordinates
+  /// file: its up axis ("x", "y" or "z"), turned onto the scene's +z before `transform`.
+  /// Default y: glTF is +y up by specification, and Assimp gives Collada, FBX, .x and BVH
+  /// files in its own +y-up convention.
+  std::string up = "y";
   TransformSpec transform;     ///< placement (world from model), after the unit scale
   double speed_factor = 1.0;   ///< animation time = start + speed_factor * driver time
   std::optional<double> start_seconds, end_seconds;  ///< played range (animation time)

@@ -15,6 +15,7 @@
 #include "il/core/error.h"
 #include "il/drivers/animation_loader.h"
 #include "il/scenes/json_reader.h"
+#include "il/scenes/object_placement.h"
 #include "il/scenes/scene_readers.h"
 
 namespace il::scenes {
@@ -126,6 +127,8 @@ void readSkinnedDriver(ObjectReader& r, DriverSpec& d, const std::filesystem::pa
     }
     r.optional("units", s.units);
     unitScale(s.units, file + ": " + r.childPath("units"));
+    r.optional("up", s.up);
+    upAxisFromName(s.up, file + ": " + r.childPath("up"));
   } else {
     s.rig = r.required<std::string>("rig");
     const auto rigs = drivers::proceduralRigNames();
@@ -174,7 +177,12 @@ drivers::SkinnedDriverSettings skinnedDriverSettings(const DriverSpec& spec) {
   out.start_seconds = s.start_seconds;
   out.end_seconds = s.end_seconds;
   out.world_from_model = s.transform.matrix();
-  out.world_from_model.scale(static_cast<float>(unitScale(s.units, "units")));
+  if (!s.rig.empty()) {
+    out.world_from_model.scale(static_cast<float>(unitScale(s.units, "units")));
+  } else {  // a file: its units to metres and its up axis to +z, then the placement
+    out.world_from_model.rotate(upRotation(upAxisFromName(s.up, "up")).cast<float>());
+    out.world_from_model.scale(static_cast<float>(unitScale(s.units, "units")));
+  }
   out.particle_count = spec.particle_count;
   out.bilateral = s.bilateral;
   out.loop = s.loop;

@@ -143,6 +143,32 @@ TEST(SkinnedScene, AnimationFileIsHashedAndRuns) {
   EXPECT_GT(r.samples, 0u);
 }
 
+TEST(SkinnedScene, AnimationFilesAreYUpByDefaultAndTurnedOntoZ) {
+  const std::string gltf = kModels + "glTF2/simple_skin/simple_skin.gltf";
+  const auto mesh = [&](const std::string& up) {
+    const std::string key = up.empty() ? "" : R"("up": ")" + up + R"(", )";
+    const Scene s = parseScene(sceneWith(R"({ "type": "skinned", "file": ")" + gltf + R"(", )" +
+                                         key + R"("transform": { "translate": [1, 2, 3] } })"),
+                               kDir / "up.json");
+    auto driver = makeDrivers(s, 1);
+    return dynamic_cast<drivers::SkinnedMeshDriver&>(*driver).meshAtCurrentTime();
+  };
+  const TriangleMesh asIs = mesh("z"), byDefault = mesh(""), yUp = mesh("y"), xUp = mesh("x");
+  ASSERT_GT(asIs.vertexCount(), 0u);
+  ASSERT_EQ(byDefault.vertexCount(), asIs.vertexCount());
+  const Vec3f t(1, 2, 3);  // the placement comes after the turn
+  for (std::size_t v = 0; v < asIs.vertexCount(); ++v) {
+    const Vec3f p = asIs.vertices[v] - t;  // the file's own coordinates
+    // y up: +90 degrees about x takes (x, y, z) to (x, -z, y); x up: -90 about y, (-z, y, x).
+    EXPECT_LT((byDefault.vertices[v] - t - Vec3f(p.x(), -p.z(), p.y())).norm(), 1e-5f) << v;
+    EXPECT_EQ(yUp.vertices[v], byDefault.vertices[v]);
+    EXPECT_LT((xUp.vertices[v] - t - Vec3f(-p.z(), p.y(), p.x())).norm(), 1e-5f) << v;
+  }
+  const std::string bad =
+      parseError(sceneWith(R"({ "type": "skinned", "file": ")" + gltf + R"(", "up": "w" })"));
+  EXPECT_NE(bad.find("/drivers/0/up"), std::string::npos) << bad;
+}
+
 /// Mean particle speed of a driver over its whole run at the capture step.
 double meanSpeed(drivers::SkinnedMeshDriver& d, double& seconds) {
   double sum = 0;
