@@ -12,6 +12,9 @@
 #include "il/core/atomic_file.h"
 #include "il/core/error.h"
 #include "il/core/json.h"
+#include "il/core/mesh_io.h"
+#include "il/core/mesh_topology.h"
+#include "il/drivers/animation_loader.h"
 #include "il/landscape/signature.h"
 #include "il/landscape/signature_io.h"
 #include "il/scenes/runner.h"
@@ -153,6 +156,86 @@ void compareSignatures(const CompareArgs& args) {
   }
 }
 
+std::string extensionOf(const std::filesystem::path& path) {
+  std::string e = path.extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return std::tolower(c); });
+  return e;
+}
+
+void printBounds(const TriangleMesh& mesh, const char* unit) {
+  const Aabb b = mesh.bounds();
+  const Vec3f s = b.sizes();
+  std::printf(
+      "  bounds            [%.4g, %.4g] x [%.4g, %.4g] x [%.4g, %.4g] %s (size %.4g x %.4g x "
+      "%.4g)\n",
+      b.min().x(), b.max().x(), b.min().y(), b.max().y(), b.min().z(), b.max().z(), unit, s.x(),
+      s.y(), s.z());
+}
+
+void printTopology(const TriangleMesh& mesh) {
+  const MeshTopology t = analyseTopology(mesh);
+  std::printf("  vertices          %zu (%zu after welding coincident ones)\n", mesh.vertexCount(),
+              t.vertices);
+  std::printf("  triangles         %zu, area %.4g\n", mesh.triangleCount(), mesh.area());
+  if (t.closed()) {
+    std::printf(
+        "  surface           closed, %zu component%s: an SPH solid or container, a "
+        "fluid block avoids its inside\n",
+        t.components, t.components == 1 ? "" : "s");
+    return;
+  }
+  std::printf(
+      "  surface           open: %zu boundary edges, %zu non-manifold triangles, %zu "
+      "non-manifold vertices, %zu degenerate triangles, %zu components\n",
+      t.boundary_edges, t.non_manifold_triangles, t.non_manifold_vertices, t.degenerate_triangles,
+      t.components);
+  std::printf(
+      "                    sensors and open SPH walls work; an SPH container (tank) "
+      "must be closed, and fluid may leak through holes\n");
+}
+
+/// `landscape inspect FILE`: what a user needs before placing a file in a scene.
+void inspectFile(const std::string& file) {
+  const std::filesystem::path path = file;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw IoError(file + ": no such file");
+  const std::string ext = extensionOf(path);
+  if (ext == ".obj" || ext == ".ply" || ext == ".off" || ext == ".stl") {
+    const TriangleMesh mesh = loadMesh(path);
+    std::printf("mesh %s\n", file.c_str());
+    printTopology(mesh);
+    printBounds(mesh, "(file units; a scene's \"units\" converts)");
+    return;
+  }
+  if (ext == ".sig" || file.ends_with(".sig.json")) {
+    printInfo(landscape::readSignature(path), file);
+    return;
+  }
+  if (ext == ".json") {
+    const auto json = parseJson(readFile(path), file);
+    const bool dataset = json.is_object() && json.contains("template");
+    throw ConfigError(
+        file + ": a " + (dataset ? "dataset spec" : "JSON file") +
+        ", not a mesh, animation or signature (" +
+        (dataset ? "run it with `landscape dataset`" : "`landscape run --dry-run` checks a scene") +
+        ")");
+  }
+  // Everything else goes to Assimp, which reads glTF, FBX, Collada, .x, BVH and more.
+  const drivers::SkinnedModel model = drivers::loadSkinnedModel(path.string());
+  std::printf("animation %s\n", file.c_str());
+  std::printf("  joints            %zu\n", model.skeleton.joints.size());
+  printTopology(model.bind_mesh);
+  printBounds(
+      model.bind_mesh,
+      "at the bind pose (file units, y up by default: a scene's \"up\" and \"units\" convert)");
+  std::printf("  clips             %zu\n", model.clips.size());
+  for (std::size_t k = 0; k < model.clips.size(); ++k) {
+    const auto& c = model.clips[k];
+    std::printf("    %zu  %-24s %.3f s, %zu animated joints\n", k, c.name.c_str(),
+                c.duration_seconds, c.channels.size());
+  }
+}
+
 /// The first sentence of `text`, for one-line listings: up to a ". " before a capital
 /// that does not end an abbreviation ("Fig. 9").
 std::string firstSentence(const std::string& text) {
@@ -229,6 +312,13 @@ void registerRunCommands(CommandSet& commands) {
   compare->add_option("--span", cmp->span,
                       "Compare time-span prefix k (0-based) instead of the full capture");
   compare->add_flag("--detail", cmp->detail, "Also print each attribute's Bhattacharyya distance");
+
+  auto inspected = std::make_shared<std::string>();
+  CLI::App* inspect = commands.add(
+      "inspect", "Describe a mesh (size, closed or not), an animation file (clips) or a signature",
+      [inspected] { inspectFile(*inspected); });
+  inspect->add_option("file", *inspected, "Mesh (.obj .ply .off .stl), animation file or signature")
+      ->required();
 
   auto sigInfo = std::make_shared<std::string>();
   CLI::App* info = commands.add("info", "Summarise a signature file", [sigInfo] {

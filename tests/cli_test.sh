@@ -143,5 +143,16 @@ expect_error "--set past an array" "--set 'drivers/3/particle_count=1': /drivers
 expect_error "--set of a wrong type" "/capture/duration_seconds" run sweep_chair --dry-run --set capture/duration_seconds=long
 expect_error "--set without a value" "expected pointer=value" run sweep_chair --dry-run --set capture
 
+# inspect: a closed and an open tetrahedron, a signature, a dataset spec (the wrong kind).
+printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 1 4 3\n' > "$out/tet.obj"
+head -7 "$out/tet.obj" > "$out/tet_open.obj"
+"$bin" inspect "$out/tet.obj" > "$out/inspect.txt" 2>&1
+check "inspect finds the tetrahedron closed" grep -q "surface  *closed, 1 component" "$out/inspect.txt"
+"$bin" inspect "$out/tet_open.obj" > "$out/inspect.txt" 2>&1
+check "inspect finds the open one's 3 boundary edges" grep -q "open: 3 boundary edges" "$out/inspect.txt"
+"$bin" inspect "$out/t1/signature.sig" > "$out/inspect.txt" 2>&1
+check "inspect summarises a signature" grep -q "scene           sweep_chair" "$out/inspect.txt"
+expect_error "inspect of a dataset spec" "a dataset spec, not a mesh" inspect "$scenes_dir/../datasets/seating.json"
+
 echo "$passed passed, $fail failed"
 test $fail -eq 0
