@@ -14,6 +14,7 @@
 #include "il/core/json.h"
 #include "il/core/mesh_io.h"
 #include "il/core/mesh_topology.h"
+#include "il/core/system_memory.h"
 #include "il/drivers/animation_loader.h"
 #include "il/landscape/signature.h"
 #include "il/landscape/signature_io.h"
@@ -63,12 +64,6 @@ struct RunArgs {
   std::vector<std::string> sets;
 };
 
-std::string mib(double bytes) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.1f MiB", bytes / (1024.0 * 1024.0));
-  return text;
-}
-
 /// `run --dry-run`: everything a run sets up, printed; nothing written.
 void printPlan(const scenes::Scene& scene, const scenes::ScenePlan& plan) {
   const Aabb& b = plan.interaction_space;
@@ -89,15 +84,15 @@ void printPlan(const scenes::Scene& scene, const scenes::ScenePlan& plan) {
       std::printf(
           "\n                    %zu fluid + %zu boundary particles (solver %s); inflow adds "
           "%.0f over the capture; peak memory at most about %s",
-          d.fluid_particles, d.boundary_particles, mib(d.solver_bytes).c_str(), d.inflow_particles,
-          mib(d.peak_bytes_estimate).c_str());
+          d.fluid_particles, d.boundary_particles, formatBytes(d.solver_bytes).c_str(),
+          d.inflow_particles, formatBytes(d.peak_bytes_estimate).c_str());
     }
     std::printf("\n");
   }
   std::printf(
       "  samples           at most %s (every motion particle in the space at every "
       "frame)\n",
-      mib(plan.sample_bytes_bound).c_str());
+      formatBytes(plan.sample_bytes_bound).c_str());
 }
 
 scenes::Scene loadRunScene(const RunArgs& args, const CommonOptions& common) {
