@@ -89,4 +89,12 @@ void CompositeDriver::gather() {
   }
 }
 
+std::vector<const MotionDriver*> driversOf(const MotionDriver& root) {
+  const auto* composite = dynamic_cast<const CompositeDriver*>(&root);
+  if (!composite) return {&root};
+  std::vector<const MotionDriver*> out;
+  for (std::size_t i = 0; i < composite->size(); ++i) out.push_back(&composite->child(i));
+  return out;
+}
+
 }  // namespace il::drivers

@@ -77,4 +77,8 @@ class CompositeDriver : public MotionDriver {
   std::vector<Vec3f> velocities_;
 };
 
+/// The drivers a run is made of: the children of a CompositeDriver (index = the scene's
+/// driver index), or `root` alone.
+std::vector<const MotionDriver*> driversOf(const MotionDriver& root);
+
 }  // namespace il::drivers

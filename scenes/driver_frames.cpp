@@ -9,12 +9,7 @@ namespace il::scenes {
 DriverFrames::DriverFrames(std::filesystem::path directory, double framesPerSecond,
                            const drivers::MotionDriver& root)
     : schedule_(framesPerSecond) {
-  std::vector<const drivers::MotionDriver*> leaves;
-  if (const auto* composite = dynamic_cast<const drivers::CompositeDriver*>(&root)) {
-    for (std::size_t i = 0; i < composite->size(); ++i) leaves.push_back(&composite->child(i));
-  } else {
-    leaves.push_back(&root);
-  }
+  const std::vector<const drivers::MotionDriver*> leaves = drivers::driversOf(root);
   for (std::size_t i = 0; i < leaves.size(); ++i) {
     if (leaves[i]->kind() == "sph") continue;
     const std::filesystem::path dir = directory / ("particles_" + std::to_string(i));

@@ -225,13 +225,8 @@ ScenePlan planScene(const Scene& scene, std::optional<std::uint64_t> seed) {
   plan.frames = static_cast<std::size_t>(
                     std::floor(scene.capture.duration_seconds / scene.capture.dt_seconds + 1e-9)) +
                 1;
-  std::vector<const drivers::MotionDriver*> leaves{root.get()};
-  if (const auto* composite = dynamic_cast<const drivers::CompositeDriver*>(root.get())) {
-    leaves.clear();
-    for (std::size_t i = 0; i < composite->size(); ++i) leaves.push_back(&composite->child(i));
-  }
   std::size_t motion = 0;
-  for (const drivers::MotionDriver* d : leaves) {
+  for (const drivers::MotionDriver* d : drivers::driversOf(*root)) {
     DriverPlan p;
     p.kind = d->kind();
     p.motion_particles = d->particles().size();
