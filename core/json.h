@@ -23,6 +23,20 @@ namespace il {
 template <typename Json = nlohmann::json>
 Json parseJson(std::string_view text, const std::string& source);
 
+/// @brief What a document of this project is, by its keys, for the message a file of the
+/// wrong kind gets: "a scene" (drivers), "a dataset spec" (template), "a signature" (its
+/// format name); "" for anything else.
+template <typename Json>
+std::string jsonDocumentKind(const Json& j) {
+  if (!j.is_object()) return "";
+  if (j.contains("format") && j["format"] == "interaction-landscape-signature") {
+    return "a signature";
+  }
+  if (j.contains("template")) return "a dataset spec";
+  if (j.contains("drivers")) return "a scene";
+  return "";
+}
+
 namespace detail {
 
 /// One open object or array while parsing: its keys so far, or its current element.

@@ -172,7 +172,12 @@ std::string signatureToJson(const Signature& sig) {
 }
 
 Signature signatureFromJson(const std::string& text, const std::string& source) {
-  Signature sig = fromJson(parseJson(text, source), source, true);
+  const json j = parseJson(text, source);
+  if (const std::string kind = jsonDocumentKind(j); !kind.empty() && kind != "a signature") {
+    throw IoError(source + ": " + kind + ", not a signature (`landscape " +
+                  (kind == "a scene" ? "run" : "dataset") + "` makes signatures from it)");
+  }
+  Signature sig = fromJson(j, source, true);
   validateSignature(sig, source);
   return sig;
 }
@@ -205,6 +210,11 @@ Signature readSignature(const std::filesystem::path& path) {
   const std::string source = path.string();
   const std::string bytes = readFile(path);
   if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
+    // Neither the binary container nor a JSON object: say so rather than quote the parser.
+    const std::size_t first = bytes.find_first_not_of(" \t\r\n");
+    if (first == std::string::npos || bytes[first] != '{') {
+      throw IoError(source + ": not a signature (no binary signature header, no JSON object)");
+    }
     return signatureFromJson(bytes, source);
   }
   std::uint32_t version = 0, length = 0;

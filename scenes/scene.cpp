@@ -337,6 +337,13 @@ Scene parseScene(const std::string& text, const std::filesystem::path& source,
                  const DriverRegistry& registry) {
   const std::string file = source.string();
   const json j = parseJson(text, file);
+  if (const std::string kind = jsonDocumentKind(j);
+      kind == "a dataset spec" || kind == "a signature") {
+    throw ConfigError(
+        file + ": " + kind + ", not a scene (" +
+        (kind == "a signature" ? "`landscape info` reads it" : "`landscape dataset` runs it") +
+        ")");
+  }
   const std::filesystem::path dir = std::filesystem::absolute(source).parent_path();
   Scene s;
   s.source = source;

@@ -48,7 +48,9 @@ sed 's/"bins": 16/"bins": 8/' "$scenes_dir/sweep_chair.json" > "$out/bins8.json"
 "$bin" run "$out/bins8.json" -o "$out/bins8" -q --no-visuals > /dev/null
 expect_error "incomparable signatures" "bins differs" compare "$out/t1/signature.sig" "$out/bins8/signature.sig"
 expect_error "bad weights" "--weights" compare "$out/t1/signature.sig" "$out/t1/signature.sig" --weights speed=2
-expect_error "garbage signature" "not valid JSON" info "$out/err"
+expect_error "garbage signature" "not a signature (no binary signature header, no JSON object)" info "$out/err"
+expect_error "a scene given to info" "a scene, not a signature" info "$scenes_dir/pour_cup.json"
+expect_error "a dataset spec given to run" "a dataset spec, not a scene" run "$scenes_dir/../datasets/seating.json" --dry-run
 
 expect_error "negative seed" "--seed: must be an integer from 0 to 18446744073709551615, got '-1'" run sweep_chair -o "$out/x" --seed -1
 expect_error "zero threads" "--threads" run sweep_chair -o "$out/x" --threads 0

@@ -112,6 +112,11 @@ TEST(Scene, UnknownAndIllTypedKeysNameTheJsonPath) {
   expectError<ConfigError>(R"({"object": {"mesh": "builtin:box"}, "drivers": [{"type": "warp"}]})",
                            "/drivers/0/type");
   expectError<ConfigError>(R"({"drivers": []})", "/object/mesh is required");
+  // Another kind of file says what it is.
+  expectError<ConfigError>(R"({"template": "sit_chair", "objects": []})",
+                           "a dataset spec, not a scene (`landscape dataset` runs it)");
+  expectError<ConfigError>(R"({"format": "interaction-landscape-signature"})",
+                           "a signature, not a scene");
   expectError<IoError>("{ \"object\": ", "not valid JSON");
   // A number beyond double range is nlohmann's out_of_range, not a parse_error.
   std::string overflow = minimalScene();
@@ -224,9 +229,9 @@ TEST(SceneOverrides, SetValuesAddKeysAndRefuseWhatCannotBeSet) {
                       "capture/duration_seconds=1.5", "a~1b=[1, 2]", "drivers/0/mesh=\"x=y\""});
   EXPECT_EQ(j["object"]["mesh"], "builtin:cup");  // not JSON: the text as a string
   EXPECT_EQ(j["drivers"][0]["particle_count"], 500);
-  EXPECT_EQ(j["capture"]["duration_seconds"], 1.5);  // a missing object is added
+  EXPECT_EQ(j["capture"]["duration_seconds"], 1.5);    // a missing object is added
   EXPECT_EQ(j["a/b"], nlohmann::json::array({1, 2}));  // ~1 is '/'
-  EXPECT_EQ(j["drivers"][0]["mesh"], "x=y");          // the first '=' splits
+  EXPECT_EQ(j["drivers"][0]["mesh"], "x=y");           // the first '=' splits
   EXPECT_EQ(applyOverrides(text, {}, "s.json"), text);
   const auto refused = [&](const std::string& item, const std::string& says) {
     try {

@@ -87,6 +87,11 @@ TEST(SignatureIo, BadFilesNameTheFileAndPath) {
   };
   expectError("{not json", "not valid JSON");
   expectError("{\"format_version\": 1e999}", "not valid JSON");  // out of double range
+  // Files of another kind say what they are.
+  expectError("v 0 0 0\nf 1 2 3\n", "not a signature (no binary signature header, no JSON object)");
+  expectError("", "not a signature");
+  expectError(R"({"object": {"mesh": "builtin:cup"}, "drivers": []})", "a scene, not a signature");
+  expectError(R"({"template": "sit_chair", "objects": []})", "a dataset spec, not a signature");
   std::string good = signatureToJson(sample());
   std::string missing = good;
   missing.replace(missing.find("\"bins\""), 6, "\"binz\"");
