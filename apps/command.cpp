@@ -2,7 +2,11 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <iomanip>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -27,6 +31,10 @@ void addCommonOptions(CLI::App* cmd, CommonOptions& common) {
   cmd->add_flag("-q,--quiet", common.quiet, "No progress output");
 }
 
+/// Stage progress on stderr. On a terminal one line per stage, rewritten in place:
+/// "capture [#########-----------]  45%  12 s, about 15 s left"; otherwise (a log file, a
+/// pipe, a batch system) a plain line every 10 %, with the same times. The time left is the
+/// stage's own rate so far, shown once 2 % and a second have passed.
 class ProgressPrinter {
  public:
   explicit ProgressPrinter(bool quiet) : quiet_(quiet), tty_(isatty(STDERR_FILENO) != 0) {}
@@ -34,25 +42,50 @@ class ProgressPrinter {
   void operator()(std::string_view stage, double fraction) {
     if (quiet_) return;
     const int percent = static_cast<int>(std::floor(fraction * 100.0 + 1e-9));
+    const auto now = std::chrono::steady_clock::now();
     if (stage != stage_) {
-      if (tty_ && !stage_.empty()) std::cerr << "\n";
+      if (tty_ && !stage_.empty() && lastPrinted_ < 100) std::cerr << "\n";
       stage_ = stage;
+      start_ = now;
       lastPrinted_ = -100;
     }
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
     if (tty_) {
       if (percent == lastPrinted_) return;
-      std::cerr << "\r" << stage << " " << percent << "%" << std::flush;
+      const int filled = std::clamp(percent / 5, 0, 20);
+      std::cerr << "\r" << stage << " [" << std::string(filled, '#')
+                << std::string(20 - filled, '-') << "] " << std::setw(3) << percent << "%  "
+                << times(fraction, elapsed) << "\x1b[K" << std::flush;
       if (percent >= 100) std::cerr << "\n";
       lastPrinted_ = percent;
     } else if (percent >= lastPrinted_ + 10 || (percent == 100 && lastPrinted_ != 100)) {
-      std::cerr << stage << " " << percent << "%\n";
+      std::cerr << stage << " " << percent << "%  " << times(fraction, elapsed) << "\n";
       lastPrinted_ = percent;
     }
   }
 
  private:
+  static std::string seconds(double s) {
+    char text[32];
+    if (s < 60) {
+      std::snprintf(text, sizeof text, "%.0f s", s);
+    } else {
+      std::snprintf(text, sizeof text, "%d min %02d s", static_cast<int>(s / 60),
+                    static_cast<int>(s) % 60);
+    }
+    return text;
+  }
+  static std::string times(double fraction, double elapsed) {
+    std::string out = seconds(elapsed);
+    if (fraction >= 0.02 && fraction < 1.0 && elapsed >= 1.0) {
+      out += ", about " + seconds(elapsed * (1.0 - fraction) / fraction) + " left";
+    }
+    return out;
+  }
+
   bool quiet_, tty_;
   std::string stage_;
+  std::chrono::steady_clock::time_point start_;
   int lastPrinted_ = -100;
 };
 

@@ -49,8 +49,9 @@ class CommandSet {
   std::vector<std::pair<CLI::App*, std::function<void()>>> actions_;
 };
 
-/// Prints stage progress on stderr: a rewritten line on a terminal, every 10 % otherwise.
-/// Quiet printers print nothing.
+/// Prints stage progress on stderr with the stage's elapsed time and the time left: a bar
+/// rewritten in place on a terminal, a line every 10 % otherwise. Quiet printers print
+/// nothing.
 ProgressFn makeProgressPrinter(bool quiet);
 
 // Registration functions, one per cmd_*.cpp.
