@@ -151,6 +151,7 @@ void compareSignatures(const CompareArgs& args) {
   }
 }
 
+/// `path`'s extension in lower case, for telling signatures and JSON files apart.
 std::string extensionOf(const std::filesystem::path& path) {
   std::string e = path.extension().string();
   std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return std::tolower(c); });
@@ -194,14 +195,14 @@ void inspectFile(const std::string& file) {
   const std::filesystem::path path = file;
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw IoError(file + ": no such file");
-  const std::string ext = extensionOf(path);
-  if (ext == ".obj" || ext == ".ply" || ext == ".off" || ext == ".stl") {
+  if (isMeshFile(path)) {
     const TriangleMesh mesh = loadMesh(path);
     std::printf("mesh %s\n", file.c_str());
     printTopology(mesh);
     printBounds(mesh, "(file units; a scene's \"units\" converts)");
     return;
   }
+  const std::string ext = extensionOf(path);
   if (ext == ".sig" || file.ends_with(".sig.json")) {
     printInfo(landscape::readSignature(path), file);
     return;

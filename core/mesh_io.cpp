@@ -27,6 +27,11 @@ void writeLittleEndian(std::ostream& out, T value) {
 
 }  // namespace
 
+bool isMeshFile(const std::filesystem::path& path) {
+  const std::string extension = lowercase(path.extension().string());
+  return extension == ".obj" || extension == ".ply" || extension == ".off" || extension == ".stl";
+}
+
 TriangleMesh loadMesh(const std::filesystem::path& path) {
   const std::string source = path.string();
   std::error_code ec;
@@ -35,7 +40,7 @@ TriangleMesh loadMesh(const std::filesystem::path& path) {
   if (!std::filesystem::is_regular_file(status)) throw IoError(source + ": not a regular file");
 
   const std::string extension = lowercase(path.extension().string());
-  if (extension != ".obj" && extension != ".ply" && extension != ".off" && extension != ".stl") {
+  if (!isMeshFile(path)) {
     throw IoError(source + ": unknown mesh extension '" + path.extension().string() +
                   "' (supported: .obj, .ply, .off, .stl)");
   }

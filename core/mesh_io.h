@@ -22,6 +22,9 @@ namespace il {
 ///        than 3 corners, an index is out of range, or a coordinate is not finite.
 TriangleMesh loadMesh(const std::filesystem::path& path);
 
+/// True when `path`'s extension (any case) is one loadMesh reads: .obj, .ply, .off, .stl.
+bool isMeshFile(const std::filesystem::path& path);
+
 /// @brief Writes a binary PLY with optional per-vertex scalar and RGB colour, atomically.
 /// @param scalars empty, or one value per vertex (written as property `float <scalarName>`).
 /// @param colors empty, or one RGB triple (0..255) per vertex.

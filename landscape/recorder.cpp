@@ -11,6 +11,10 @@
 
 namespace il::landscape {
 
+std::size_t CaptureSettings::steps() const {
+  return static_cast<std::size_t>(std::floor(duration_seconds / dt_seconds + 1e-9));
+}
+
 void CaptureSettings::validate(const std::string& path) const {
   if (!std::isfinite(dt_seconds) || dt_seconds <= 0.0) {
     throw ConfigError(path + "/dt_seconds must be finite and > 0, got " +

@@ -33,6 +33,10 @@ struct CaptureSettings {
   /// space) is an error unless this is set: an all-zero signature is rarely what was meant.
   bool allow_empty = false;
 
+  /// Capture steps after t = 0: frame k is at k dt for k = 0 .. steps(), unless the driver
+  /// ends first.
+  std::size_t steps() const;
+
   /// @throw ConfigError naming `<path>.<field>` and the value.
   void validate(const std::string& path = "/capture") const;
 };

@@ -93,8 +93,7 @@ void capture(drivers::MotionDriver& driver, landscape::Recorder& recorder,
   const landscape::CaptureSettings& settings = recorder.capture();
   // Frame k is at k * dt exactly (no accumulated rounding); the drivers advance by the
   // difference, which is dt up to rounding.
-  const auto frames =
-      static_cast<std::size_t>(std::floor(settings.duration_seconds / settings.dt_seconds + 1e-9));
+  const std::size_t frames = settings.steps();
   recorder.record(0.0, driver.particles());
   if (onFrame) onFrame(0.0, driver);
   for (std::size_t k = 1; k <= frames && !driver.finished(); ++k) {

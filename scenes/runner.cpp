@@ -222,9 +222,7 @@ ScenePlan planScene(const Scene& scene, std::optional<std::uint64_t> seed) {
   plan.object_triangles = object.triangleCount();
   plan.sensors = sensors->sensors().size();
   plan.surface_samples = sensors->surfaceSamples().size();
-  plan.frames = static_cast<std::size_t>(
-                    std::floor(scene.capture.duration_seconds / scene.capture.dt_seconds + 1e-9)) +
-                1;
+  plan.frames = scene.capture.steps() + 1;
   std::size_t motion = 0;
   for (const drivers::MotionDriver* d : drivers::driversOf(*root)) {
     DriverPlan p;

@@ -89,8 +89,8 @@ struct SkinnedSpec {
   /// Default y: glTF is +y up by specification, and Assimp gives Collada, FBX, .x and BVH
   /// files in its own +y-up convention.
   std::string up = "y";
-  TransformSpec transform;     ///< placement (world from model), after the unit scale
-  double speed_factor = 1.0;   ///< animation time = start + speed_factor * driver time
+  TransformSpec transform;    ///< placement (world from model), after the unit scale
+  double speed_factor = 1.0;  ///< animation time = start + speed_factor * driver time
   std::optional<double> start_seconds, end_seconds;  ///< played range (animation time)
   bool loop = false;
   bool bilateral = true;  ///< bilateral farthest point sampling of the motion particles

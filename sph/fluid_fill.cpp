@@ -34,15 +34,15 @@ std::size_t addFluidBlockAvoidingBoundaries(Solver& solver, const Aabb& box, con
   if (box.isEmpty() || !box.min().allFinite() || !box.max().allFinite())
     throw ConfigError("addFluidBlockAvoidingBoundaries: the box is empty or not finite");
   const float r = float(solver.settings().particle_radius), d = 2.f * r;
-  const double siteCount = latticeSiteCount(box, r);
+  const Vec3d dims = latticeDimensions(box, r);
+  const double siteCount = dims.prod();
   if (!(siteCount > 0)) return 0;
   // Checked before anything is allocated; it also bounds every axis's count to a size_t.
   requireMemory(solver.settings(),
                 estimateMemory(solver.settings(), double(solver.particleCount()) + siteCount,
                                double(solver.boundaryPositions().size())),
                 "a fluid block of " + formatCount(siteCount) + " lattice sites", false);
-  const Eigen::Matrix<std::size_t, 3, 1> n =
-      ((box.sizes().array() + 1e-4f * d) / d).floor().cast<std::size_t>();
+  const Eigen::Matrix<std::size_t, 3, 1> n = dims.cast<std::size_t>();
   const std::size_t count = n.x() * n.y() * n.z();
   std::vector<std::uint8_t> keep(count, 1);
   std::vector<Vec3f> sites(count);

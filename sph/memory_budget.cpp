@@ -45,14 +45,15 @@ double boundaryBytesPerParticle() {
   return kBoundaryBytes;
 }
 
-double latticeSiteCount(const Aabb& box, double particleRadius) {
-  if (box.isEmpty()) return 0;
-  // The same float arithmetic as addFluidBlockAvoidingBoundaries, so the counts agree; the
-  // product in double.
+Vec3d latticeDimensions(const Aabb& box, double particleRadius) {
+  if (box.isEmpty()) return Vec3d::Zero();
+  // In float, as the fill places its sites; a box a hair short of a whole spacing keeps it.
   const float d = 2.f * float(particleRadius);
-  double count = 1;
-  for (int axis = 0; axis < 3; ++axis) count *= std::floor((box.sizes()[axis] + 1e-4f * d) / d);
-  return count;
+  return ((box.sizes().array() + 1e-4f * d) / d).floor().cast<double>();
+}
+
+double latticeSiteCount(const Aabb& box, double particleRadius) {
+  return latticeDimensions(box, particleRadius).prod();
 }
 
 double boundaryParticleEstimate(const TriangleMesh& mesh, double particleRadius) {

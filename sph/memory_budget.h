@@ -34,8 +34,10 @@ double fluidBytesPerParticle(const SolverSettings& settings);
 /// Bytes a boundary particle holds (positions, velocities, volumes, triangle, grid).
 double boundaryBytesPerParticle();
 
-/// Sites of the fluid lattice (spacing 2r, Solver::addFluidBlock) in `box`, in double so
-/// that a 1 km box at 1 mm does not overflow.
+/// Sites per axis of the fluid lattice (spacing 2r) in `box`, as addFluidBlockAvoidingBoundaries
+/// lays it out; in double, so that a 1 km box at 1 mm does not overflow.
+Vec3d latticeDimensions(const Aabb& box, double particleRadius);
+/// Their product: the sites of the fluid lattice in `box`.
 double latticeSiteCount(const Aabb& box, double particleRadius);
 /// Boundary particles of a mesh sampled at the solver's 1.5 r: area / (1.5 r)^2.
 double boundaryParticleEstimate(const TriangleMesh& mesh, double particleRadius);
