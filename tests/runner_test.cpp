@@ -3,8 +3,6 @@
 
 #include <gtest/gtest.h>
 
-#include <bit>
-#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 
@@ -15,6 +13,7 @@
 #include "il/core/error.h"
 #include "il/drivers/trajectory_file.h"
 #include "il/landscape/signature_io.h"
+#include "vtk_test_util.h"
 
 namespace il::scenes {
 namespace {
@@ -49,23 +48,7 @@ TEST(Runner, WritesSignatureAndVisualFiles) {
   EXPECT_EQ(fromJson.scene_hash, quickScene().hash);
 }
 
-/// The POINTS of a legacy binary VTK file, decoded here (big-endian floats).
-std::vector<Vec3f> vtkPoints(const std::filesystem::path& path) {
-  const std::string bytes = readFile(path);
-  const std::size_t at = bytes.find("\nPOINTS ");
-  if (at == std::string::npos) return {};
-  const std::size_t n = std::stoul(bytes.substr(at + 8));
-  std::size_t pos = bytes.find('\n', at + 1) + 1;
-  std::vector<Vec3f> out(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    for (int axis = 0; axis < 3; ++axis, pos += 4) {
-      std::uint32_t word = 0;
-      for (int b = 0; b < 4; ++b) word = (word << 8) | static_cast<unsigned char>(bytes[pos + b]);
-      out[i][axis] = std::bit_cast<float>(word);
-    }
-  }
-  return out;
-}
+using il::testing::vtkPoints;
 
 TEST(Runner, MotionAndMeshFramesAreParaViewSeriesWithTheirTimes) {
   Scene scene = quickScene();

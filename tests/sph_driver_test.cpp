@@ -3,8 +3,6 @@
 
 #include <gtest/gtest.h>
 
-#include <bit>
-#include <cstdint>
 #include <limits>
 #include <map>
 #include <set>
@@ -15,6 +13,7 @@
 #include "il/core/error.h"
 #include "il/scenes/runner.h"
 #include "il/scenes/scene.h"
+#include "vtk_test_util.h"
 
 namespace il::drivers {
 namespace {
@@ -131,13 +130,19 @@ TEST(SphDriver, TrackedCountFarAboveTheFluidAllocatesNothingForIt) {
   EXPECT_EQ(driver.particles().size(), driver.solver().particleCount());
 }
 
-TEST(SphDriver, BoundaryFrameZeroHoldsTheBoundaryParticles) {
+/// A 10 cm block of r = 1 cm fluid whose frames go to a fresh kDir / `folder` at `fps`.
+SphDriverSettings blockWithFrames(const std::string& folder, double fps) {
   SphDriverSettings s;
   s.solver.particle_radius = 0.01;
   s.fluid_blocks.push_back({Vec3d(-0.05, -0.05, 0.0), Vec3d(0.05, 0.05, 0.05), Vec3d::Zero()});
-  s.frames_directory = kDir / "frame_zero";
-  s.frames_per_second = 10;
+  s.frames_directory = kDir / folder;
+  s.frames_per_second = fps;
   std::filesystem::remove_all(s.frames_directory);
+  return s;
+}
+
+TEST(SphDriver, BoundaryFrameZeroHoldsTheBoundaryParticles) {
+  const SphDriverSettings s = blockWithFrames("frame_zero", 10);
   std::vector<SphBoundaryMesh> tank{
       {"tank", sph::makeBoxMesh(Aabb(Vec3f(-0.1f, -0.1f, -0.02f), Vec3f(0.1f, 0.1f, 0.1f))), true}};
   const SphDriver driver(s, tank);
@@ -148,33 +153,19 @@ TEST(SphDriver, BoundaryFrameZeroHoldsTheBoundaryParticles) {
   EXPECT_NE(vtk.find("POINTS " + std::to_string(expected) + " float"), std::string::npos);
 }
 
-/// Mean z velocity in a fluid frame: the "velocity" array of its FIELD block, big-endian
-/// floats, decoded here independently of the writer.
+/// Mean z velocity in a fluid frame (its "velocity" point array).
 double meanFrameVelocityZ(const std::filesystem::path& path) {
-  const std::string bytes = readFile(path);
-  const std::size_t header = bytes.find("\nvelocity 3 ");
-  EXPECT_NE(header, std::string::npos) << path;
-  if (header == std::string::npos) return 0;
-  const std::size_t count = std::stoul(bytes.substr(header + 12));
-  std::size_t pos = bytes.find('\n', header + 1) + 1;
+  const std::vector<Vec3f> v = il::testing::vtkVectors(path, "velocity 3 ");
+  EXPECT_FALSE(v.empty()) << path;
   double sum = 0;
-  for (std::size_t i = 0; i < count; ++i, pos += 12) {
-    std::uint32_t word = 0;
-    for (int b = 0; b < 4; ++b) word = (word << 8) | static_cast<unsigned char>(bytes[pos + 8 + b]);
-    sum += std::bit_cast<float>(word);
-  }
-  return sum / double(count);
+  for (const Vec3f& x : v) sum += x.z();
+  return v.empty() ? 0 : sum / double(v.size());
 }
 
 TEST(SphDriver, FluidFrameAtTimeTHoldsTheStateAtT) {
   // A block in free fall (no walls, no pressure): its velocity is -g t. Frames at 20 fps,
   // capture steps of 25 ms: frame k is written after 2k steps and must hold t = k / 20.
-  SphDriverSettings s;
-  s.solver.particle_radius = 0.01;
-  s.fluid_blocks.push_back({Vec3d(-0.05, -0.05, 0.0), Vec3d(0.05, 0.05, 0.05), Vec3d::Zero()});
-  s.frames_directory = kDir / "free_fall";
-  s.frames_per_second = 20;
-  std::filesystem::remove_all(s.frames_directory);
+  const SphDriverSettings s = blockWithFrames("free_fall", 20);
   SphDriver driver(s, {});
   for (int step = 0; step < 8; ++step) driver.advance(0.025);
   for (int k = 0; k <= 4; ++k) {
