@@ -209,7 +209,7 @@ void inspectFile(const std::string& file) {
   }
   if (ext == ".json") {
     const auto json = parseJson(readFile(path), file);
-    const bool dataset = json.is_object() && json.contains("template");
+    const bool dataset = jsonDocumentKind(json) == "a dataset spec";
     throw ConfigError(
         file + ": a " + (dataset ? "dataset spec" : "JSON file") +
         ", not a mesh, animation or signature (" +
