@@ -109,7 +109,9 @@ void readSolver(ObjectReader r, sph::SolverSettings& s) {
   r.optional("warm_start", s.warm_start);
   r.optional("wcsph_stiffness", s.wcsph_stiffness);
   r.optional("wcsph_exponent", s.wcsph_exponent);
+  r.optional("viscosity_model", s.viscosity_model);
   r.optional("viscosity", s.viscosity);
+  r.optional("boundary_viscosity", s.boundary_viscosity);
   optionalVec(r, "gravity", s.gravity);
   r.optional("cfl_factor", s.cfl_factor);
   r.optional("min_time_step_seconds", s.min_time_step_seconds);

@@ -9,7 +9,9 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
 #include <tbb/parallel_reduce.h>
+#include <tbb/task_arena.h>
 
 // The hand-vectorised paths: SSSE3 (native builds on x86 CPUs since 2006), SSE2 (baseline
 // x86-64 builds) or plain C++ (other CPUs; IL_NO_SIMD forces it, for the tests of it).
@@ -35,7 +37,7 @@ struct Bounds {
   Vec3f lo = Vec3f::Constant(INFINITY), hi = Vec3f::Constant(-INFINITY);
 };
 
-// Queries are processed in fixed chunks; each chunk stages its rows in its own buffer
+// Queries are processed in fixed chunks, each staged and then appended in order (query),
 // so that no second counting pass over the neighbours is needed. The chunk size is a
 // constant, so the output does not depend on the thread count.
 constexpr std::size_t kQueryChunk = 2048;
@@ -296,17 +298,24 @@ void NeighborGrid::query(std::span<const Vec3f> queries, float radiusMetres, Nei
   const bool withDistances = squaredDistances != nullptr;
   const float r2 = radiusMetres * radiusMetres;
   const std::size_t chunks = (m + kQueryChunk - 1) / kQueryChunk;
-  // Staging rows without zero-filling them first (every slot read back was written).
+  // Chunks are searched in parallel into staging rows (written without zero-filling
+  // first: every slot read back was written) and appended to the lists in chunk order, in
+  // a pipeline: the staging holds the chunks in flight, a few hundred kB, not a second copy
+  // of the lists. (Each chunk had its own buffer until session 6: 8 bytes per pair kept
+  // between steps, as much as the lists themselves.) Slot chunk % slots is free again when
+  // its chunk re-enters: at most `slots` chunks are in flight and they leave in order.
+  const std::size_t slots =
+      std::min(chunks, 2 * std::size_t(std::max(1, tbb::this_task_arena::max_concurrency())));
   std::vector<Staged> staged;
   {
     std::lock_guard<std::mutex> lock(stagingPool_->mutex);
     staged.swap(stagingPool_->buffers);
   }
-  staged.resize(chunks);
+  staged.resize(slots);
   const std::size_t nx = dims_.x(), ny = dims_.y();
   const float rc = radiusMetres * invCell_, rc2 = rc * rc;
   const float big = float(dims_.maxCoeff() + 2);
-  tbb::parallel_for(Range(0, chunks, 1), [&](const Range& cr) {
+  auto searchChunk = [&](std::size_t chunk) {
     // Locals, not members or captures: the stores into the row buffers are unsigned ints,
     // which may alias dims_ (int) and would make the compiler reload them in the row loop.
     const std::uint32_t* cellStart = cellStart_.data();
@@ -319,8 +328,8 @@ void NeighborGrid::query(std::span<const Vec3f> queries, float radiusMetres, Nei
     const float invCell = invCell_, r2l = r2, rcl = rc, rc2l = rc2, bigl = big;
     const int dimX = dims_.x(), dimY = dims_.y(), dimZ = dims_.z();
     const std::size_t nxl = nx, nyl = ny;
-    for (std::size_t chunk = cr.begin(); chunk != cr.end(); ++chunk) {
-      Staged& buf = staged[chunk];
+    {
+      Staged& buf = staged[chunk % slots];
       if (buf.capacity < kQueryChunk * 48 || !buf.data) {
         buf.capacity = kQueryChunk * 48;
         buf.data = std::make_unique_for_overwrite<std::uint32_t[]>(buf.capacity);
@@ -460,26 +469,35 @@ void NeighborGrid::query(std::span<const Vec3f> queries, float radiusMetres, Nei
       }
       buf.used = used;
     }
-  });
-  for (std::size_t i = 0; i < m; ++i) out.offsets[i + 1] += out.offsets[i];
-  // Every element is overwritten below: resizing without clearing first zero-fills only
-  // the growth, not the whole list.
-  // (A list that has to grow is cleared first, so that it gets exactly the size asked for.)
-  if (out.offsets[m] > out.indices.capacity()) out.indices.clear();
-  out.indices.resize(out.offsets[m]);
-  if (withDistances) {
-    if (out.offsets[m] > squaredDistances->capacity()) squaredDistances->clear();
-    squaredDistances->resize(out.offsets[m]);
-  }
-  tbb::parallel_for(Range(0, chunks, 1), [&](const Range& cr) {
-    for (std::size_t chunk = cr.begin(); chunk != cr.end(); ++chunk) {
-      const Staged& st = staged[chunk];
-      const std::size_t at = out.offsets[chunk * kQueryChunk];
-      std::copy(st.data.get(), st.data.get() + st.used, out.indices.begin() + at);
-      if (withDistances)
-        std::copy(st.d2.get(), st.d2.get() + st.used, squaredDistances->begin() + at);
-    }
-  });
+  };
+  // Appending keeps the lists' capacity from the last query: no zero-filling, and no
+  // reallocation once the pair count has settled.
+  out.indices.clear();
+  if (withDistances) squaredDistances->clear();
+  std::size_t next = 0;
+  tbb::parallel_pipeline(
+      slots, tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
+                                                 [&](tbb::flow_control& fc) -> std::size_t {
+                                                   if (next == chunks) fc.stop();
+                                                   return next++;
+                                                 }) &
+                 tbb::make_filter<std::size_t, std::size_t>(tbb::filter_mode::parallel,
+                                                            [&](std::size_t chunk) {
+                                                              searchChunk(chunk);
+                                                              return chunk;
+                                                            }) &
+                 tbb::make_filter<std::size_t, void>(
+                     tbb::filter_mode::serial_in_order, [&](std::size_t chunk) {
+                       const Staged& st = staged[chunk % slots];
+                       const std::size_t end = std::min(m, (chunk + 1) * kQueryChunk);
+                       for (std::size_t i = chunk * kQueryChunk; i < end; ++i)
+                         out.offsets[i + 1] += out.offsets[i];
+                       out.indices.insert(out.indices.end(), st.data.get(),
+                                          st.data.get() + st.used);
+                       if (withDistances)
+                         squaredDistances->insert(squaredDistances->end(), st.d2.get(),
+                                                  st.d2.get() + st.used);
+                     }));
   std::lock_guard<std::mutex> lock(stagingPool_->mutex);
   if (stagingPool_->buffers.empty()) stagingPool_->buffers.swap(staged);
 }

@@ -1,5 +1,6 @@
 #include "il/sph/non_pressure_force.h"
 
+#include <algorithm>
 #include <vector>
 
 #include <tbb/blocked_range.h>
@@ -31,6 +32,53 @@ void ViscosityXSPH::addAccelerations(const StepContext& c, double dt, std::span<
       acc[i] += scale * sum;
     }
   });
+}
+
+void ViscosityStandard::addAccelerations(const StepContext& c, double, std::span<Vec3f> acc) {
+  if (nu_ == 0.0 && boundaryNu_ == 0.0) return;
+  const float h = float(c.settings->supportRadius());
+  const float eps = 0.01f * h * h;
+  constexpr float kDimensionFactor = 10.f;  // 2 (dim + 2)
+  const float fluidScale = kDimensionFactor * float(nu_);
+  const float boundaryScale = kDimensionFactor * float(boundaryNu_);
+  using Range = tbb::blocked_range<std::size_t>;
+  std::vector<float> volumeOverRatio(c.size());  // m_j / rho_j, as in ViscosityXSPH
+  tbb::parallel_for(Range(0, c.size()), [&](const Range& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i)
+      volumeOverRatio[i] = c.volumes[i] / c.densityRatios[i];
+  });
+  tbb::parallel_for(Range(0, c.size()), [&](const Range& r) {
+    const NeighborLists& fl = *c.fluid.lists;
+    const NeighborLists& bl = *c.boundary.lists;
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const Vec3f xi = c.positions[i], vi = c.velocities[i];
+      Vec3f sum = Vec3f::Zero();
+      for (std::uint32_t k = fl.offsets[i]; k < fl.offsets[i + 1]; ++k) {
+        const std::uint32_t j = fl.indices[k];
+        const Vec3f xij = xi - c.positions[j];
+        const float s = (vi - c.velocities[j]).dot(xij) / (xij.squaredNorm() + eps);
+        sum += (volumeOverRatio[j] * s * c.fluid.gradScale[k]) * xij;
+      }
+      Vec3f wall = Vec3f::Zero();
+      if (boundaryScale > 0.f) {
+        // rho0 V_b / rho_i: the boundary particle's mass over the fluid particle's density.
+        const float overRatio = 1.f / c.densityRatios[i];
+        for (std::uint32_t k = bl.offsets[i]; k < bl.offsets[i + 1]; ++k) {
+          const std::uint32_t b = bl.indices[k];
+          const Vec3f xib = xi - c.boundary.points[b];
+          const float s = (vi - c.boundaryVelocities[b]).dot(xib) / (xib.squaredNorm() + eps);
+          wall += (c.boundaryVolumes[b] * overRatio * s * c.boundary.gradScale[k]) * xib;
+        }
+      }
+      acc[i] += fluidScale * sum + boundaryScale * wall;
+    }
+  });
+}
+
+double ViscosityStandard::maxTimeStepSeconds(const StepContext& c) const {
+  const double nu = std::max(nu_, boundaryNu_), h = c.settings->supportRadius();
+  if (!(nu > 0)) return std::numeric_limits<double>::infinity();
+  return h * h / (32.0 * nu);
 }
 
 }  // namespace il::sph

@@ -2,6 +2,7 @@
 /// @file
 /// @brief Hook for non-pressure forces (viscosity, surface tension, user forces).
 
+#include <limits>
 #include <span>
 #include <string>
 
@@ -22,6 +23,10 @@ class NonPressureForce {
   /// @param timeStepSeconds the previous step's dt (the new one depends on the result).
   virtual void addAccelerations(const StepContext& ctx, double timeStepSeconds,
                                 std::span<Vec3f> accelerations) = 0;
+  /// The largest stable time step this force allows (explicit viscosity limits it).
+  virtual double maxTimeStepSeconds(const StepContext&) const {
+    return std::numeric_limits<double>::infinity();
+  }
 };
 
 /// @brief XSPH viscosity as in SPlisHSPlasH (Schechter & Bridson, "Ghost SPH for animating
@@ -38,6 +43,28 @@ class ViscosityXSPH final : public NonPressureForce {
 
  private:
   double c_;
+};
+
+/// @brief Physical viscosity as SPlisHSPlasH's "standard" model (Viscosity_Standard), the
+/// SPH Laplacian of Monaghan 2005 ("Smoothed particle hydrodynamics", Rep. Prog. Phys. 68,
+/// eq. 6.10 form):
+///   a_i = d nu sum_j (m_j / rho_j) (v_ij . x_ij) / (|x_ij|^2 + 0.01 h^2) gradW_ij,
+/// d = 2 (dim + 2) = 10, which reproduces nu Laplacian(v) for smooth flows (tested against
+/// a quadratic field). With `boundaryNu` > 0 the Akinci boundary particles add the same
+/// term with their volume and velocity (wall friction; moving walls drag the fluid).
+class ViscosityStandard final : public NonPressureForce {
+ public:
+  /// @param nu, boundaryNu kinematic viscosities, m^2/s.
+  ViscosityStandard(double nu, double boundaryNu) : nu_(nu), boundaryNu_(boundaryNu) {}
+  std::string name() const override { return "standard"; }
+  void addAccelerations(const StepContext& ctx, double timeStepSeconds,
+                        std::span<Vec3f> accelerations) override;
+  /// The explicit scheme's stability limit dt <= 0.125 l^2 / nu with l = h / 2 (Morris et
+  /// al. 1997, eq. 29, smoothing length l): h^2 / (32 max(nu, boundaryNu)).
+  double maxTimeStepSeconds(const StepContext& ctx) const override;
+
+ private:
+  double nu_, boundaryNu_;
 };
 
 }  // namespace il::sph

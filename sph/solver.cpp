@@ -55,8 +55,13 @@ Solver::Solver(SolverSettings settings, const PressureSolverRegistry& registry)
       volume_(latticeVolume(kernel_, 2.f * radius_)) {
   mass_ = float(settings_.rest_density) * volume_;
   pressure_ = registry.create(settings_.pressure_solver, settings_);
-  if (settings_.viscosity > 0)
+  if (settings_.viscosity_model == "standard") {
+    if (settings_.viscosity > 0 || settings_.boundary_viscosity > 0)
+      forces_.push_back(
+          std::make_shared<ViscosityStandard>(settings_.viscosity, settings_.boundary_viscosity));
+  } else if (settings_.viscosity > 0) {
     forces_.push_back(std::make_shared<ViscosityXSPH>(settings_.viscosity));
+  }
   lastDt_ = settings_.max_time_step_seconds;
 }
 
@@ -275,7 +280,9 @@ double Solver::chooseTimeStep(double limit, double remaining) {
     dt = std::min(dt, settings_.max_time_step_growth * lastFreeDt_);
   else
     dt = std::min(dt, lastDt_);
-  dt = std::min(dt, pressure_->maxTimeStepSeconds(context()));
+  const StepContext ctx = context();
+  dt = std::min(dt, pressure_->maxTimeStepSeconds(ctx));
+  for (const auto& f : forces_) dt = std::min(dt, f->maxTimeStepSeconds(ctx));
   if (dt < settings_.min_time_step_seconds) {
     std::ostringstream os;
     os << "CFL time step " << dt << " s is below min_time_step_seconds "

@@ -27,9 +27,10 @@ namespace il::sph {
 /// and fluid-boundary CSR lists); in one pass over the pairs, kernel values cached per pair
 /// (W and the gradient's scalar factor, see PairData) and the summation density with
 /// Akinci boundary contributions; pressure solver `beginStep` (DFSPH: factors and
-/// divergence-free solve); gravity and non-pressure forces (XSPH viscosity, user hooks);
-/// CFL time step dt = cfl * 0.4 * 2r / max|v + a dt_prev|, bounded by max_time_step, by
-/// max_time_step_growth * dt_prev and by the pressure solver; v += dt a; pressure `solve`;
+/// divergence-free solve); gravity and non-pressure forces (XSPH or standard viscosity,
+/// user hooks); CFL time step dt = cfl * 0.4 * 2r / max|v + a dt_prev|, bounded by
+/// max_time_step, by max_time_step_growth * dt_prev, by the pressure solver and by the
+/// forces (explicit viscosity); v += dt a; pressure `solve`;
 /// x += dt v; boundary correction; kinematic boundaries advance by their velocities;
 /// callbacks.
 ///

@@ -50,8 +50,18 @@ void SolverSettings::validate(const std::string& path,
   positive(wcsph_stiffness, "wcsph_stiffness");
   require(std::isfinite(wcsph_exponent) && wcsph_exponent >= 1, path, "wcsph_exponent",
           wcsph_exponent, "must be >= 1");
-  require(std::isfinite(viscosity) && viscosity >= 0 && viscosity < 1, path, "viscosity", viscosity,
-          "must be in [0, 1)");
+  require(viscosity_model == "xsph" || viscosity_model == "standard", path, "viscosity_model",
+          viscosity_model, "must be \"xsph\" or \"standard\"");
+  if (viscosity_model == "xsph")
+    require(std::isfinite(viscosity) && viscosity >= 0 && viscosity < 1, path, "viscosity",
+            viscosity, "must be in [0, 1) (the XSPH coefficient)");
+  else
+    require(std::isfinite(viscosity) && viscosity >= 0, path, "viscosity", viscosity,
+            "must be >= 0 (kinematic viscosity in m^2/s)");
+  require(std::isfinite(boundary_viscosity) && boundary_viscosity >= 0, path, "boundary_viscosity",
+          boundary_viscosity, "must be >= 0 (m^2/s)");
+  require(boundary_viscosity == 0 || viscosity_model == "standard", path, "boundary_viscosity",
+          boundary_viscosity, "acts only with viscosity_model \"standard\"");
   require(gravity.allFinite(), path, "gravity", gravity.transpose(), "must be finite");
   require(std::isfinite(cfl_factor) && cfl_factor > 0 && cfl_factor <= 2, path, "cfl_factor",
           cfl_factor, "must be in (0, 2]");

@@ -44,8 +44,17 @@ struct SolverSettings {
   /// WCSPH: Tait exponent gamma.
   double wcsph_exponent = 7;
 
-  /// XSPH viscosity coefficient (dimensionless, SPlisHSPlasH's "viscosity" 0.01).
+  /// Viscosity model, and what `viscosity` means:
+  /// - "xsph": XSPH smoothing, `viscosity` is its dimensionless coefficient c in [0, 1)
+  ///   (ViscosityXSPH; SPlisHSPlasH's method 2). Fluid-fluid only, walls are free-slip.
+  /// - "standard": a physical viscosity, `viscosity` is the kinematic viscosity nu in
+  ///   m^2/s (ViscosityStandard; SPlisHSPlasH's method 1, the one of its DamBreakModel,
+  ///   which uses nu = 0.01), with wall friction from `boundary_viscosity`.
+  std::string viscosity_model = "xsph";
   double viscosity = 0.01;
+  /// "standard" only: kinematic viscosity between fluid and boundaries (m^2/s); 0 = walls
+  /// without friction, as SPlisHSPlasH's default.
+  double boundary_viscosity = 0;
   /// Gravity in m/s^2; z is up.
   Vec3d gravity = Vec3d(0, 0, -9.81);
 

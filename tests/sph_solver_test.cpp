@@ -7,6 +7,7 @@
 #include "il/sph/particle_vtk.h"
 #include "il/sph/pressure_solver_wcsph.h"
 #include "il/sph/solver.h"
+#include "sph_test_util.h"
 
 namespace il::sph {
 namespace {
@@ -138,26 +139,14 @@ TEST(Solver, RemainderJustOverOneStepIsSplitNotLeftAsASliver) {
   for (double dt : steps) EXPECT_GT(dt, 0.4e-3) << "a sliver step of " << dt << " s";
 }
 
-// A pressure solver that does nothing: isolates the leak guard from the pressure coupling
-// (Akinci walls alone already stop a single particle at these speeds).
-class NoPressure final : public PressureSolver {
- public:
-  std::string name() const override { return "none"; }
-  void beginStep(StepContext&, double) override {}
-  double maxTimeStepSeconds(const StepContext&) const override { return 1e30; }
-  void solve(StepContext&, double) override {}
-  void remap(std::span<const std::uint32_t>) override {}
-  std::size_t memoryBytes() const override { return 0; }
-};
-
+// NoPressure isolates the leak guard from the pressure coupling (Akinci walls alone
+// already stop a single particle at these speeds).
 double lowestHeight(bool correction, const std::string& method) {
   SolverSettings s = smallSettings();
   s.gravity = Vec3d::Zero();
   s.boundary_correction = correction;
   s.pressure_solver = method;
-  PressureSolverRegistry registry = PressureSolverRegistry::withBuiltins();
-  registry.add("none", [](const SolverSettings&) { return std::make_unique<NoPressure>(); });
-  Solver solver(s, registry);
+  Solver solver(s, test_util::registryWithNoPressure());
   TriangleMesh plane;
   plane.vertices = {Vec3f(-1, -1, 0), Vec3f(1, -1, 0), Vec3f(-1, 1, 0), Vec3f(1, 1, 0)};
   plane.triangles = {{0, 1, 2}, {1, 3, 2}};

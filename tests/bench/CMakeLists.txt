@@ -6,3 +6,8 @@ foreach(src ${IL_BENCH_SOURCES})
   target_compile_options(${name} PRIVATE ${IL_WARNINGS})
   target_link_libraries(${name} PRIVATE il::scenes benchmark::benchmark_main)
 endforeach()
+
+# One dam-break run per process, with the process's peak RSS (scripts/peer_dam_break.sh).
+add_executable(sph_time_to_solution sph_time_to_solution.cpp)
+target_compile_options(sph_time_to_solution PRIVATE ${IL_WARNINGS})
+target_link_libraries(sph_time_to_solution PRIVATE il::sph CLI11::CLI11 nlohmann_json::nlohmann_json)

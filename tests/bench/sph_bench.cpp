@@ -169,6 +169,7 @@ std::unique_ptr<Solver> damBreak() {
   s.divergence_error_percent = 0.1;
   s.cfl_factor = 1;
   s.max_time_step_seconds = 0.005;
+  s.viscosity_model = "standard";  // the peer's method 1, nu = 0.01 m^2/s
   s.viscosity = 0.01;
   auto solver = std::make_unique<Solver>(s);
   solver->addBoundary(makeBoxMesh(il::Aabb(Vec3f(0, 0, 0), Vec3f(4, 1.5f, 3))), "tank");
