@@ -98,6 +98,7 @@ void optionalVec(ObjectReader& r, const std::string& key, Vec3d& out) {
 void readSolver(ObjectReader r, sph::SolverSettings& s) {
   r.optional("particle_radius", s.particle_radius);
   r.optional("rest_density", s.rest_density);
+  r.optional("particle_volume_factor", s.particle_volume_factor);
   r.optional("kernel", s.kernel);
   r.optional("support_factor", s.support_factor);
   r.optional("pressure_solver", s.pressure_solver);

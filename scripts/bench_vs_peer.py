@@ -10,7 +10,9 @@ volume map first), the stepping time alone, and peak RSS per fluid particle.
 The peer's scene is copied with only particleRadius and stopAt changed, exports off and
 the tank mesh's path made absolute; everything else (DFSPH, CFL 1, 5 ms, tolerances 0.05 %
 and 0.1 %, standard viscosity 0.01, volume maps) is the peer's file. This project runs the
-same geometry, tolerances and viscosity model (tests/bench/sph_time_to_solution.cpp).
+same geometry, tolerances and viscosity model (tests/bench/sph_time_to_solution.cpp), once
+with its own particle mass (blocks at rest density) and once with the peer's (0.8 of it:
+the peer's blocks start 20 % under-dense), see --volume-factors.
 
   scripts/bench_vs_peer.py --peer ~/SPlisHSPlasH/bin/SPHSimulator \\
       --peer-scene ~/SPlisHSPlasH/data/Scenes/DamBreakModel.json --radii 0.0125 0.01 0.008
@@ -42,10 +44,10 @@ def run(cmd, env=None):
     return out, wall, usage.ru_maxrss * 1024
 
 
-def ours(binary, radius, seconds, threads):
+def ours(binary, radius, seconds, threads, volume_factor):
     out, wall, rss = run([binary, "--radius", str(radius), "--time", str(seconds),
                           "--threads", str(threads), "--viscosity-model", "standard",
-                          "--viscosity", "0.01"])
+                          "--viscosity", "0.01", "--volume-factor", str(volume_factor)])
     r = json.loads(out.strip().splitlines()[-1])
     return {"fluid": r["fluid_particles"], "steps": r["steps"], "wall": wall,
             "stepping": r["wall_s"], "rss": rss}
@@ -92,29 +94,36 @@ def main():
     ap.add_argument("--time", type=float, default=0.25, help="simulated seconds")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--repeats", type=int, default=1)
+    ap.add_argument("--volume-factors", type=float, nargs="+", default=[1.0, 0.8],
+                    help="this project's runs: particle volume / lattice volume (1: blocks at "
+                    "rest density; 0.8: the peer's mass per particle)")
     ap.add_argument("--json", help="also write every run here (JSON lines)")
     a = ap.parse_args()
     rows = []
     with tempfile.TemporaryDirectory() as work:
         for repeat in range(a.repeats):
             for radius in a.radii:
-                o = ours(a.ours, radius, a.time, a.threads)
                 p = peer(a.peer, a.peer_scene, radius, a.time, a.threads, work)
-                rows.append({"radius": radius, "repeat": repeat, "ours": o, "peer": p})
-                print(f"r = {radius}: ours {o['wall']:.1f} s, peer {p['wall']:.1f} s",
-                      file=sys.stderr)
+                print(f"r = {radius}: peer {p['wall']:.1f} s", file=sys.stderr)
+                for factor in a.volume_factors:
+                    o = ours(a.ours, radius, a.time, a.threads, factor)
+                    rows.append({"radius": radius, "repeat": repeat, "volume_factor": factor,
+                                 "ours": o, "peer": p})
+                    print(f"r = {radius}, volume factor {factor}: ours {o['wall']:.1f} s",
+                          file=sys.stderr)
     if a.json:
         with open(a.json, "w") as f:
             for row in rows:
                 f.write(json.dumps(row) + "\n")
     print(f"{a.time} s simulated, {a.threads} threads\n")
-    print("| r (m) | fluid particles | steps (ours / peer) | time to solution, s (ours / peer) "
-          "| peer ÷ ours | stepping, s (ours / peer) | peak RSS per fluid particle, B "
-          "(ours / peer) |")
-    print("|---|---|---|---|---|---|---|")
+    print("| r (m) | volume factor | fluid particles | steps (ours / peer) "
+          "| time to solution, s (ours / peer) | peer ÷ ours | stepping, s (ours / peer) "
+          "| peak RSS per fluid particle, B (ours / peer) |")
+    print("|---|---|---|---|---|---|---|---|")
     for row in rows:
         o, p = row["ours"], row["peer"]
-        print(f"| {row['radius']} | {o['fluid']:,} / {p['fluid']:,} | {o['steps']} / {p['steps']} "
+        print(f"| {row['radius']} | {row['volume_factor']} | {o['fluid']:,} / {p['fluid']:,} "
+              f"| {o['steps']} / {p['steps']} "
               f"| {o['wall']:.1f} / {p['wall']:.1f} | {p['wall'] / o['wall']:.2f} "
               f"| {o['stepping']:.1f} / {p['stepping']:.1f} "
               f"| {o['rss'] / o['fluid']:.0f} / {p['rss'] / p['fluid']:.0f} |")

@@ -52,7 +52,7 @@ Solver::Solver(SolverSettings settings, const PressureSolverRegistry& registry)
               float(settings_.supportRadius())),
       radius_(float(settings_.particle_radius)),
       support_(float(settings_.supportRadius())),
-      volume_(latticeVolume(kernel_, 2.f * radius_)) {
+      volume_(float(settings_.particle_volume_factor) * latticeVolume(kernel_, 2.f * radius_)) {
   mass_ = float(settings_.rest_density) * volume_;
   pressure_ = registry.create(settings_.pressure_solver, settings_);
   if (settings_.viscosity_model == "standard") {

@@ -77,7 +77,8 @@ class Solver {
   const SolverSettings& settings() const { return settings_; }
   const Kernel& kernel() const { return kernel_; }
   /// Mass of a fluid particle (kg): rho0 times the volume that gives a particle inside a
-  /// lattice of spacing 2r exactly the rest density with this kernel.
+  /// lattice of spacing 2r exactly the rest density with this kernel, times
+  /// particle_volume_factor.
   float particleMassKg() const { return mass_; }
 
   /// @brief Fills `box` with particles on a cubic lattice of spacing 2r, the first one r

@@ -42,6 +42,9 @@ void SolverSettings::validate(const std::string& path,
   if (!reg.contains(pressure_solver))
     throw ConfigError(path + "/pressure_solver: unknown pressure solver '" + pressure_solver +
                       "' (known: " + reg.namesJoined() + ")");
+  require(std::isfinite(particle_volume_factor) && particle_volume_factor >= 0.5 &&
+              particle_volume_factor <= 1,
+          path, "particle_volume_factor", particle_volume_factor, "must be in [0.5, 1]");
   positive(density_error_percent, "density_error_percent");
   positive(divergence_error_percent, "divergence_error_percent");
   require(min_iterations >= 0, path, "min_iterations", min_iterations, "must be >= 0");

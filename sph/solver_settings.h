@@ -19,6 +19,14 @@ struct SolverSettings {
   double particle_radius = 0.025;
   /// Rest density rho0 (kg/m^3).
   double rest_density = 1000;
+  /// Volume (and so mass) of a fluid particle as a fraction of V0, the volume that gives a
+  /// particle inside a lattice of spacing 2r exactly the rest density. 1: fluid blocks
+  /// start at rest density and hold the water they are drawn as. SPlisHSPlasH gives its
+  /// particles 0.8 (2r)^3 (FluidModel::initMasses), 0.8 V0 for the cubic spline, so its
+  /// blocks start 20 % under-dense and compact under gravity; 0.8 reproduces its mass per
+  /// particle, for side-by-side runs of its scenes (docs/sph.md). Fills and emitters keep
+  /// their 2r spacing, so the water they deliver scales with the factor.
+  double particle_volume_factor = 1;
   /// "cubic_spline" or "wendland_c2".
   std::string kernel = "cubic_spline";
   /// Support radius h = support_factor * particle_radius.

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <limits>
 
@@ -137,6 +138,18 @@ TEST(Solver, RemainderJustOverOneStepIsSplitNotLeftAsASliver) {
   solver.advance(1.01e-3);
   ASSERT_FALSE(steps.empty());
   for (double dt : steps) EXPECT_GT(dt, 0.4e-3) << "a sliver step of " << dt << " s";
+}
+
+TEST(SolverSettings, ParticleVolumeFactorScalesTheMassPerParticle) {
+  SolverSettings s = smallSettings();
+  const float mass = Solver(s).particleMassKg();
+  s.particle_volume_factor = 0.8;  // SPlisHSPlasH's 0.8 (2r)^3
+  EXPECT_NEAR(Solver(s).particleMassKg(), 0.8f * mass, 1e-6f * mass);
+  EXPECT_NEAR(mass, 1000 * std::pow(0.02, 3), 1e-4 * mass) << "cubic spline: V0 = (2r)^3";
+  for (const double bad : {0.3, 1.2, std::nan("")}) {
+    s.particle_volume_factor = bad;
+    EXPECT_THROW(s.validate("/sph"), ConfigError) << bad;
+  }
 }
 
 // NoPressure isolates the leak guard from the pressure coupling (Akinci walls alone

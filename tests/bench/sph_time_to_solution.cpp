@@ -102,6 +102,15 @@ int main(int argc, char** argv) {
   app.add_option("--viscosity", s.viscosity, "the model's coefficient")->capture_default_str();
   app.add_option("--boundary-viscosity", s.boundary_viscosity, "standard model, m^2/s")
       ->capture_default_str();
+  app.add_flag("!--no-divergence-solve", s.divergence_solve, "DFSPH without its divergence solve");
+  app.add_flag("!--no-warm-start", s.warm_start, "DFSPH solves start from zero");
+  app.add_option("--density-error", s.density_error_percent, "percent")->capture_default_str();
+  app.add_option("--divergence-error", s.divergence_error_percent, "percent")
+      ->capture_default_str();
+  app.add_option("--cfl", s.cfl_factor)->capture_default_str();
+  app.add_option("--volume-factor", s.particle_volume_factor,
+                 "particle volume / lattice volume (SPlisHSPlasH: 0.8)")
+      ->capture_default_str();
   app.add_flag("--trace", trace, "print every step's dt and fastest particle to stderr");
   CLI11_PARSE(app, argc, argv);
   const tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
@@ -142,6 +151,7 @@ int main(int argc, char** argv) {
                           {"threads", threads},
                           {"viscosity_model", s.viscosity_model},
                           {"viscosity", s.viscosity},
+                          {"particle_volume_factor", s.particle_volume_factor},
                           {"fluid_particles", solver.particleCount()},
                           {"boundary_particles", solver.boundaryPositions().size()},
                           {"steps", steps},
