@@ -76,9 +76,9 @@ void ViscosityStandard::addAccelerations(const StepContext& c, double, std::span
 }
 
 double ViscosityStandard::maxTimeStepSeconds(const StepContext& c) const {
-  const double nu = std::max(nu_, boundaryNu_), h = c.settings->supportRadius();
+  const double nu = std::max(nu_, boundaryNu_), r = c.settings->particle_radius;
   if (!(nu > 0)) return std::numeric_limits<double>::infinity();
-  return h * h / (32.0 * nu);
+  return 0.6 * r * r / nu;
 }
 
 }  // namespace il::sph

@@ -59,8 +59,13 @@ class ViscosityStandard final : public NonPressureForce {
   std::string name() const override { return "standard"; }
   void addAccelerations(const StepContext& ctx, double timeStepSeconds,
                         std::span<Vec3f> accelerations) override;
-  /// The explicit scheme's stability limit dt <= 0.125 l^2 / nu with l = h / 2 (Morris et
-  /// al. 1997, eq. 29, smoothing length l): h^2 / (32 max(nu, boundaryNu)).
+  /// Forward Euler's stability limit for this operator, dt <= 0.6 r^2 / max(nu, boundaryNu).
+  /// From the operator's Fourier symbol on a lattice of spacing 2r (cubic spline): shear
+  /// modes grow beyond dt = 0.65 r^2/nu at a support of 3r, 0.70 at 4r, 1.15 at 5r, 1.75
+  /// at 6r; compressive modes (0.56 r^2/nu at 4r) are removed by the pressure solve. (The
+  /// textbook 0.125 l^2/nu with l = h/2 gives 0.5 r^2/nu at 4r: too strict, and wrong in
+  /// its trend with h.) SPlisHSPlasH has no such limit and runs r = 8 mm, nu = 0.01 at
+  /// 5 ms, beyond 0.70 r^2/nu = 4.5 ms.
   double maxTimeStepSeconds(const StepContext& ctx) const override;
 
  private:

@@ -177,11 +177,49 @@ TEST(ViscosityStandard, WallFrictionOnlyWithBoundaryViscosity) {
 }
 
 TEST(ViscosityStandard, LimitsTheTimeStepLikeAnExplicitDiffusion) {
-  const double nu = 0.5;  // a syrup: h^2 / (32 nu) = 1e-4 s at r = 1 cm, under the CFL step
+  const double nu = 0.5;  // a syrup: 0.6 r^2 / nu = 1.2e-4 s at r = 1 cm, under the CFL step
   Solver solver(standardSettings(nu), registryWithNoPressure());
   solver.addFluidBlock(Aabb(Vec3f::Zero(), Vec3f::Constant(0.1f)), Vec3f::Zero());
-  const double h = solver.settings().supportRadius();
-  EXPECT_NEAR(solver.step(), h * h / (32 * nu), 1e-9);
+  EXPECT_NEAR(solver.step(), 0.6 * kRadius * kRadius / nu, 1e-9);
+}
+
+// Shear modes at the lattice's highest wave vector k = (0, 1, 1) pi / 2r (signs alternating
+// along y and z). The operator's Fourier symbol there, summed over the lattice by numpy
+// (docs/sph.md), is diag(1.1358, 2.8635, 2.8635) nu / r^2: the velocity (0, 1, -1) / sqrt 2,
+// across k, is the fastest-growing shear mode of all k. One forward Euler step multiplies a
+// mode by 1 - lambda dt: -0.72 for it at the solver's limit 0.6 r^2 / nu, which decays.
+double shearModeGrowth(const Vec3f& direction, double expectedLambda) {
+  const double nu = 0.05;
+  Solver solver(standardSettings(nu), registryWithNoPressure());
+  solver.addFluidBlock(Aabb(Vec3f::Zero(), Vec3f::Constant(kBlock)), Vec3f::Zero());
+  const float spacing = 2 * kRadius, amplitude = 1e-3f;  // slow: the viscous limit binds
+  auto sign = [&](const Vec3f& x) {
+    const long j = std::lround(x.y() / spacing - 0.5), k = std::lround(x.z() / spacing - 0.5);
+    return ((j + k) % 2 == 0) ? 1.f : -1.f;
+  };
+  const auto a = accelerationsOf(
+      solver, [&](const Vec3f& x) { return Vec3f(amplitude * sign(x) * direction); });
+  const double dt = solver.lastStats().timeStepSeconds;
+  EXPECT_NEAR(dt, 0.6 * kRadius * kRadius / nu, 1e-9);
+  const float h = float(solver.settings().supportRadius());
+  double worst = 0;
+  int checked = 0;
+  for (const auto& [id, xa] : a) {
+    if (!interior(xa.first, h)) continue;
+    const double growth = 1 + dt * xa.second.dot(direction) / (amplitude * sign(xa.first));
+    worst =
+        std::max(worst, std::abs(growth - (1 - dt * expectedLambda * nu / (kRadius * kRadius))));
+    ++checked;
+  }
+  EXPECT_GT(checked, 100);
+  EXPECT_LT(worst, 2e-3);
+  return 1 - 0.6 * expectedLambda;
+}
+
+TEST(ViscosityStandard, TheStepLimitKeepsTheFastestShearModeDecaying) {
+  const double fastest = shearModeGrowth(Vec3f(0, 1, -1).normalized(), 2.8635);
+  EXPECT_GT(fastest, -1.0) << "the step limit lets the fastest shear mode grow";
+  EXPECT_LT(shearModeGrowth(Vec3f(1, 0, 0), 1.1358), 1.0);
 }
 
 TEST(ViscositySettings, EachModelChecksItsOwnRange) {
