@@ -14,8 +14,8 @@ namespace {
 /// 12 B), density, pressure, mass, id (16 B), DFSPH's six floats and three Vec4f (72 B),
 /// the solver's ratio, volume and old position (20 B), the fluid grid (24 B) and slack.
 constexpr double kFluidFixedBytes = 176;
-/// Per fluid-fluid or fluid-boundary pair: its index, kernel value and gradient scale.
-constexpr double kBytesPerNeighbour = 12;
+/// Per fluid-fluid or fluid-boundary pair: its index and gradient scale (PairData).
+constexpr double kBytesPerNeighbour = 8;
 /// Neighbours at rest are the support sphere's volume over a particle's (2r)^3; the lists'
 /// capacity and the boundary neighbours of particles near a wall add about 15 % (measured on
 /// the dam break: 627 B per fluid particle at h = 4 r).

@@ -27,7 +27,8 @@ void ViscosityXSPH::addAccelerations(const StepContext& c, double dt, std::span<
       Vec3f sum = Vec3f::Zero();
       for (std::uint32_t k = fl.offsets[i]; k < fl.offsets[i + 1]; ++k) {
         const std::uint32_t j = fl.indices[k];
-        sum += (volumeOverRatio[j] * c.fluid.W[k]) * (c.velocities[j] - vi);
+        const float w = c.kernel->W((c.positions[i] - c.positions[j]).norm());
+        sum += (volumeOverRatio[j] * w) * (c.velocities[j] - vi);
       }
       acc[i] += scale * sum;
     }

@@ -170,11 +170,10 @@ void Solver::placeBoundaryParticles() {
 void Solver::findNeighbors() {
   const auto x = fluid_.positions();
   fluidGrid_.build(x, support_);
-  // The squared pair distances land in the W arrays; computeDensities turns them into W.
-  fluidGrid_.query(x, support_, ff_, /*excludeSelf=*/true, &ffW_);
-  boundaryGrid_.query(x, support_, fb_, /*excludeSelf=*/false, &fbW_);
-  ffGradScale_.resize(ff_.pairCount());
-  fbGradScale_.resize(fb_.pairCount());
+  // The squared pair distances land in the gradient arrays; computeDensities turns them
+  // into gradient factors in place.
+  fluidGrid_.query(x, support_, ff_, /*excludeSelf=*/true, &ffGradScale_);
+  boundaryGrid_.query(x, support_, fb_, /*excludeSelf=*/false, &fbGradScale_);
 }
 
 void Solver::computeDensities() {
@@ -189,20 +188,31 @@ void Solver::computeDensities() {
   const auto rho = fluid_.densities();
   const float rho0 = float(settings_.rest_density), w0 = kernel_.W0();
   // Kernel values and the density sum in one pass over the pairs, from the squared
-  // distances the neighbour search left in ffW_/fbW_ (the same bits as recomputing them
-  // from the positions, without reading x_j again).
+  // distances the neighbour search left in the gradient arrays (the same bits as
+  // recomputing them from the positions, without reading x_j again). W is summed from a
+  // row buffer and not kept: 4 bytes per pair, 15 % of the solver's memory (PairData).
+  auto densitySum = [this](std::span<float> d2ThenGradScale, std::span<const std::uint32_t> j,
+                           std::span<const float> volumes) {
+    constexpr std::size_t kBlock = 64;
+    float w[kBlock];
+    float s = 0.f;
+    for (std::size_t o = 0; o < j.size(); o += kBlock) {
+      const std::size_t m = std::min(kBlock, j.size() - o);
+      kernel_.evalSquared(d2ThenGradScale.data() + o, w, d2ThenGradScale.data() + o, m);
+      for (std::size_t k = 0; k < m; ++k) s += volumes[j[o + k]] * w[k];
+    }
+    return s;
+  };
   tbb::parallel_for(Range(0, n), [&](const Range& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       float s = vol_[i] * w0;
       {
         const std::uint32_t b = ff_.offsets[i], e = ff_.offsets[i + 1];
-        kernel_.evalSquared(ffW_.data() + b, ffW_.data() + b, ffGradScale_.data() + b, e - b);
-        for (std::uint32_t k = b; k < e; ++k) s += vol_[ff_.indices[k]] * ffW_[k];
+        s += densitySum(std::span(ffGradScale_).subspan(b, e - b), ff_.of(i), vol_);
       }
       {
         const std::uint32_t b = fb_.offsets[i], e = fb_.offsets[i + 1];
-        kernel_.evalSquared(fbW_.data() + b, fbW_.data() + b, fbGradScale_.data() + b, e - b);
-        for (std::uint32_t k = b; k < e; ++k) s += bvol_[fb_.indices[k]] * fbW_[k];
+        s += densitySum(std::span(fbGradScale_).subspan(b, e - b), fb_.of(i), bvol_);
       }
       ratio_[i] = s;
       rho[i] = s * rho0;
@@ -219,8 +229,9 @@ StepContext Solver::context() {
   c.volumes = vol_;
   c.densityRatios = ratio_;
   c.pressures = fluid_.pressures();
-  c.fluid = {&ff_, ffW_, ffGradScale_, fluid_.positions()};
-  c.boundary = {&fb_, fbW_, fbGradScale_, bx_};
+  c.kernel = &kernel_;
+  c.fluid = {&ff_, ffGradScale_, fluid_.positions()};
+  c.boundary = {&fb_, fbGradScale_, bx_};
   c.boundaryVolumes = bvol_;
   c.boundaryVelocities = bv_;
   c.stats = &stats_;
@@ -442,10 +453,8 @@ Solver::MemoryUsage Solver::memoryUsage() const {
                     (bvol_.capacity() + bObject_.capacity() + bTriangle_.capacity()) * 4 +
                     boundaryGrid_.memoryBytes();
   for (const auto& b : boundaries_) m.boundaryBytes += b->size() * (sizeof(Vec3f) + sizeof(float));
-  m.neighborBytes =
-      ff_.memoryBytes() + fb_.memoryBytes() +
-      (ffW_.capacity() + fbW_.capacity() + ffGradScale_.capacity() + fbGradScale_.capacity()) *
-          sizeof(float);
+  m.neighborBytes = ff_.memoryBytes() + fb_.memoryBytes() +
+                    (ffGradScale_.capacity() + fbGradScale_.capacity()) * sizeof(float);
   return m;
 }
 

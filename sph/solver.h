@@ -24,8 +24,8 @@ namespace il::sph {
 /// @brief An embeddable SPH solver (no global state; several may run side by side).
 ///
 /// One `step()` is: Morton sort every `sort_interval` steps; neighbour search (fluid-fluid
-/// and fluid-boundary CSR lists); in one pass over the pairs, kernel values cached per pair
-/// (W and the gradient's scalar factor, see PairData) and the summation density with
+/// and fluid-boundary CSR lists); in one pass over the pairs, kernel gradients cached per pair
+/// (the gradient's scalar factor, see PairData) and the summation density with
 /// Akinci boundary contributions; pressure solver `beginStep` (DFSPH: factors and
 /// divergence-free solve); gravity and non-pressure forces (XSPH or standard viscosity,
 /// user hooks); CFL time step dt = cfl * 0.4 * 2r / max|v + a dt_prev|, bounded by
@@ -192,7 +192,6 @@ class Solver {
   std::vector<Vec3f> xOld_;         // positions before x += dt v (leak guard)
   NeighborGrid fluidGrid_, boundaryGrid_;
   NeighborLists ff_, fb_;
-  std::vector<float> ffW_, fbW_;                  // W per pair (1/m^3)
   std::vector<float> ffGradScale_, fbGradScale_;  // gradW = scale (x_i - x_j), see PairData
 
   std::vector<std::unique_ptr<BoundaryObject>> boundaries_;

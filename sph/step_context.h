@@ -5,24 +5,27 @@
 #include <span>
 
 #include "il/core/types.h"
+#include "il/sph/kernels.h"
 #include "il/sph/neighbor_grid.h"
 #include "il/sph/solver_settings.h"
 
 namespace il::sph {
 
-/// @brief Neighbourhood of the fluid at the start of a step, with kernel values cached
-/// per pair k (the pair i -> j = lists.indices[k]): W[k] = W(|x_i - x_j|) and
-/// gradScale[k] = f with gradW(x_i - x_j) = f (x_i - x_j) bit for bit. Fluid-fluid lists
-/// exclude i itself.
+/// @brief Neighbourhood of the fluid at the start of a step, with the kernel gradient
+/// cached per pair k (the pair i -> j = lists.indices[k]): gradScale[k] = f with
+/// gradW(x_i - x_j) = f (x_i - x_j) bit for bit. Fluid-fluid lists exclude i itself.
 ///
 /// Why a scalar and not the gradient 3-vector: 4 instead of 12 bytes per pair (the pair
 /// arrays are most of the solver's memory), and the pressure iterations rebuild gradW
 /// from positions they hold padded to 4 floats anyway (PressureSolverDFSPH). On its own
 /// the change measured neutral at one thread on the dam break (the pair data sit in the
 /// 480 MB L3 there; the iterations are bound by instructions, not bandwidth).
+///
+/// W itself is not cached (until session 6 it was: another 4 bytes per pair, 15 % of the
+/// solver's memory at 227 k particles, read by the density sum and XSPH only): a force
+/// that needs it evaluates StepContext::kernel at |x_i - x_j|.
 struct PairData {
   const NeighborLists* lists = nullptr;
-  std::span<const float> W;          ///< 1/m^3
   std::span<const float> gradScale;  ///< 1/m^5
   std::span<const Vec3f> points;     ///< positions the indices refer to (fluid or boundary)
 
@@ -50,6 +53,7 @@ struct StepStats {
 /// Densities are ratios rho/rho0 (dimensionless); `volumes` are V_i = m_i / rho0.
 struct StepContext {
   const SolverSettings* settings = nullptr;
+  const Kernel* kernel = nullptr;  ///< the solver's smoothing kernel
   float restDensity = 1000.f;
   std::span<const Vec3f> positions;
   std::span<Vec3f> velocities;
