@@ -15,8 +15,9 @@ namespace {
 /// Names of the files a run writes at the top of its folder, in publishing order.
 const std::vector<std::string>& runFiles() {
   static const std::vector<std::string> kFiles{
-      "signature.svg", "object.vtk",       "sensors.vtk",   "trajectories.vtk",   "fields.vtk",
-      "fields.vdb",    "sensor_index.vdb", "signature.sig", "signature.sig.json", "run.json"};
+      "signature.svg",    "preview.png",        "object.vtk", "sensors.vtk",
+      "trajectories.vtk", "fields.vtk",         "fields.vdb", "sensor_index.vdb",
+      "signature.sig",    "signature.sig.json", "run.json"};
   return kFiles;
 }
 

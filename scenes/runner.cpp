@@ -8,9 +8,11 @@
 #include <tbb/global_control.h>
 #include <nlohmann/json.hpp>
 
+#include "il/analysis/preview.h"
 #include "il/analysis/signature_plot.h"
 #include "il/core/atomic_file.h"
 #include "il/core/error.h"
+#include "il/core/png.h"
 #include "il/core/random.h"
 #include "il/core/vtk.h"
 #include "il/drivers/composite_driver.h"
@@ -131,49 +133,96 @@ std::unique_ptr<drivers::MotionDriver> makeDriver(const DriverInputs& in, std::s
   return std::make_unique<drivers::ReplayDriver>(spec.file, settings);
 }
 
-/// Trajectory polylines from the samples: one line per particle and contiguous frame run.
-void writeTrajectories(const std::filesystem::path& path, const landscape::Recorder& recorder) {
+/// The samples as trajectories: sample indices sorted by particle then frame, cut into
+/// runs [offsets[k], offsets[k + 1]) wherever a particle's frames are not consecutive.
+struct Trajectories {
+  std::vector<std::uint32_t> order;
+  std::vector<std::uint32_t> offsets{0};
+};
+
+Trajectories groupTrajectories(const landscape::Recorder& recorder) {
   const auto& samples = recorder.samples();
-  std::vector<std::uint32_t> order(samples.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<std::uint32_t>(i);
-  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+  Trajectories t;
+  t.order.resize(samples.size());
+  for (std::size_t i = 0; i < t.order.size(); ++i) t.order[i] = static_cast<std::uint32_t>(i);
+  std::sort(t.order.begin(), t.order.end(), [&](std::uint32_t a, std::uint32_t b) {
     return samples[a].particle != samples[b].particle ? samples[a].particle < samples[b].particle
                                                       : samples[a].frame < samples[b].frame;
   });
+  for (std::size_t n = 1; n < t.order.size(); ++n) {
+    const auto &prev = samples[t.order[n - 1]], &s = samples[t.order[n]];
+    if (prev.particle != s.particle || prev.frame + 1 != s.frame)
+      t.offsets.push_back(static_cast<std::uint32_t>(n));
+  }
+  if (!t.order.empty()) t.offsets.push_back(static_cast<std::uint32_t>(t.order.size()));
+  return t;
+}
+
+std::vector<float> samplesPerSensor(const landscape::Recorder& recorder) {
+  std::vector<float> perSensor(recorder.field().sensors().size(), 0.f);
+  for (const auto& s : recorder.samples()) perSensor[s.sensor] += 1.f;
+  return perSensor;
+}
+
+/// Trajectory polylines from the samples: one line per particle and contiguous frame run.
+void writeTrajectories(const std::filesystem::path& path, const landscape::Recorder& recorder) {
+  const auto& samples = recorder.samples();
+  const Trajectories t = groupTrajectories(recorder);
   std::vector<Vec3f> points;
-  std::vector<std::uint32_t> offsets{0};
   vtk::Field velocity{"velocity", 3, {}}, time{"time", 1, {}}, line{"trajectory", 1, {}};
-  points.reserve(order.size());
-  for (std::size_t n = 0; n < order.size(); ++n) {
-    const auto& s = samples[order[n]];
-    if (n > 0) {
-      const auto& prev = samples[order[n - 1]];
-      if (prev.particle != s.particle || prev.frame + 1 != s.frame) {
-        offsets.push_back(static_cast<std::uint32_t>(points.size()));
-      }
-    }
+  points.reserve(t.order.size());
+  for (const std::uint32_t i : t.order) {
+    const auto& s = samples[i];
     points.push_back(s.position);
     velocity.values.insert(velocity.values.end(), {s.velocity.x(), s.velocity.y(), s.velocity.z()});
     time.values.push_back(static_cast<float>(recorder.frameTimes()[s.frame]));
   }
-  if (!points.empty()) offsets.push_back(static_cast<std::uint32_t>(points.size()));
-  for (std::size_t k = 0; k + 1 < offsets.size(); ++k) line.values.push_back(static_cast<float>(k));
-  vtk::writePolylines(path, points, offsets, {velocity, time}, {line});
+  for (std::size_t k = 0; k + 1 < t.offsets.size(); ++k)
+    line.values.push_back(static_cast<float>(k));
+  vtk::writePolylines(path, points, t.offsets, {velocity, time}, {line});
 }
 
 void writeSensors(const std::filesystem::path& path, const landscape::Recorder& recorder) {
   const auto& sensors = recorder.field().sensors();
   std::vector<Aabb> boxes;
   vtk::Field level{"level", 1, {}}, size{"size", 1, {}}, count{"samples", 1, {}};
-  std::vector<float> perSensor(sensors.size(), 0.f);
-  for (const auto& s : recorder.samples()) perSensor[s.sensor] += 1.f;
   for (std::size_t i = 0; i < sensors.size(); ++i) {
     boxes.push_back(sensors[i].box);
     level.values.push_back(static_cast<float>(sensors[i].level));
     size.values.push_back(sensors[i].size());
   }
-  count.values = perSensor;
+  count.values = samplesPerSensor(recorder);
   vtk::writeBoxes(path, boxes, {level, size, count});
+}
+
+/// preview.png: the object, the sensors that saw motion and up to kPreviewPaths of the
+/// trajectories (every k-th run, so the sample spans the whole motion).
+void writePreview(const std::filesystem::path& path, const TriangleMesh& object,
+                  const landscape::Recorder& recorder) {
+  constexpr std::size_t kPreviewPaths = 200;
+  analysis::PreviewInput in;
+  in.object = &object;
+  const std::vector<float> perSensor = samplesPerSensor(recorder);
+  const auto& sensors = recorder.field().sensors();
+  for (std::size_t i = 0; i < sensors.size(); ++i)
+    if (perSensor[i] > 0.f) {
+      in.sensorCentres.push_back(sensors[i].center());
+      in.sensorSamples.push_back(perSensor[i]);
+    }
+  const auto& samples = recorder.samples();
+  const Trajectories t = groupTrajectories(recorder);
+  const std::size_t runs = t.offsets.size() - 1;
+  const std::size_t stride = std::max<std::size_t>(1, (runs + kPreviewPaths - 1) / kPreviewPaths);
+  for (std::size_t k = 0; k < runs; k += stride) {
+    if (t.offsets[k + 1] - t.offsets[k] < 2) continue;
+    auto& path = in.paths.emplace_back();
+    auto& speed = in.speeds.emplace_back();
+    for (std::uint32_t n = t.offsets[k]; n < t.offsets[k + 1]; ++n) {
+      path.push_back(samples[t.order[n]].position);
+      speed.push_back(samples[t.order[n]].velocity.norm());
+    }
+  }
+  writePng(path, analysis::renderPreview(in));
 }
 
 std::unique_ptr<drivers::MotionDriver> buildDrivers(const DriverInputs& in, FluidDrivers* fluids) {
@@ -305,6 +354,7 @@ RunResult runScene(const Scene& scene, const RunOptions& options) {
     landscape::writeSignatureBinary(dir / "signature.sig", sig);
     if (visuals) {
       analysis::writeSignatureSvg(dir / "signature.svg", sig);
+      if (scene.output.preview_png) writePreview(dir / "preview.png", object, recorder);
       if (scene.output.object_vtk) vtk::writeMesh(dir / "object.vtk", object);
       if (scene.output.sensors_vtk) writeSensors(dir / "sensors.vtk", recorder);
       if (scene.output.trajectories_vtk) writeTrajectories(dir / "trajectories.vtk", recorder);

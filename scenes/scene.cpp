@@ -431,6 +431,7 @@ Scene parseScene(const std::string& text, const std::filesystem::path& source,
   output.optional("object_vtk", s.output.object_vtk);
   output.optional("sensors_vtk", s.output.sensors_vtk);
   output.optional("trajectories_vtk", s.output.trajectories_vtk);
+  output.optional("preview_png", s.output.preview_png);
   output.optional("fields_vdb", s.output.fields_vdb);
   output.optional("fields_vtk", s.output.fields_vtk);
   output.optional("sensor_index_vdb", s.output.sensor_index_vdb);

@@ -138,6 +138,8 @@ struct OutputSpec {
   /// fields.vtk: the same cells as voxels with cell fields, for ParaView.
   bool fields_vtk = true;
   bool sensor_index_vdb = true;
+  /// preview.png: the object, the sensors that saw motion and a sample of trajectories.
+  bool preview_png = true;
   /// Frames (VTK) per second of every driver, under particles_<driver>/; 0 = none.
   double particles_vtk_fps = 0.0;
 };

@@ -18,6 +18,9 @@ foreach(src ${IL_TEST_SOURCES})
   endif()
 endforeach()
 
+# The PNG test reads files back with zlib itself.
+target_link_libraries(preview_test PRIVATE ZLIB::ZLIB)
+
 # A native build compiles only the fastest of the neighbour search's hand-vectorised paths;
 # the same tests run against the others: plain C++ (CPUs without SSE) and, on x86-64, the
 # SSE2 path of baseline builds.

@@ -16,7 +16,7 @@ check "run exits 0" test $? -eq 0
 "$bin" run sweep_chair -o "$out/t2" --threads 2 -q --no-visuals > /dev/null 2>> "$out/err"
 check "signature identical at 1 and 2 threads" cmp -s "$out/t1/signature.sig" "$out/t2/signature.sig"
 check "json identical at 1 and 2 threads" cmp -s "$out/t1/signature.sig.json" "$out/t2/signature.sig.json"
-for f in signature.svg object.vtk sensors.vtk trajectories.vtk fields.vdb sensor_index.vdb run.json; do
+for f in signature.svg preview.png object.vtk sensors.vtk trajectories.vtk fields.vdb sensor_index.vdb run.json; do
   check "run writes $f" test -s "$out/t1/$f"
 done
 check "--no-visuals writes no VTK" test ! -e "$out/t2/trajectories.vtk"

@@ -38,7 +38,7 @@ TEST(Runner, WritesSignatureAndVisualFiles) {
   EXPECT_GT(r.signature.stats.sensors, 1000u);
   for (const char* name :
        {"signature.sig.json", "signature.sig", "run.json", "object.vtk", "sensors.vtk",
-        "trajectories.vtk", "fields.vtk", "fields.vdb", "sensor_index.vdb"}) {
+        "trajectories.vtk", "fields.vtk", "fields.vdb", "sensor_index.vdb", "preview.png"}) {
     EXPECT_TRUE(std::filesystem::exists(options.output_dir / name)) << name;
   }
   const auto fromJson = landscape::readSignature(options.output_dir / "signature.sig.json");
