@@ -107,6 +107,7 @@ SphDriver::SphDriver(SphDriverSettings settings, std::vector<SphBoundaryMesh> bo
   settings_.validate("/driver");
   if (stirrerMesh.has_value() != !settings_.stirrer_keyframes.empty())
     throw ConfigError("/driver/stirrer: a stirrer needs both a mesh and keyframes");
+  requireSolidsInsideTunnel(boundaries);
   requireSceneMemory(boundaries, stirrerMesh);
   solver_ = std::make_unique<sph::Solver>(settings_.solver);
   flow_ = std::make_unique<sph::FlowControl>();
@@ -193,6 +194,39 @@ void SphDriver::onAdvance(double dt) {
   }
   updateTracked();
   writeDueFrames();
+}
+
+void SphDriver::requireSolidsInsideTunnel(const std::vector<SphBoundaryMesh>& boundaries) const {
+  // A solid that sticks out of the tunnel is cut by its walls (the flow sees part of it);
+  // one that reaches into the inlet's buffer has its fluid neighbours reset to the inlet
+  // velocity every step. Both ran before without a word.
+  const auto& tunnel = settings_.wind_tunnel;
+  if (!tunnel) return;
+  const double r = settings_.solver.particle_radius;
+  const Vec3d lo = tunnel->min, hi = tunnel->max;
+  const double bufferEnd = lo.x() + 2.0 * r * tunnel->buffer_layers;
+  auto box = [](const Vec3d& a, const Vec3d& b) {
+    std::ostringstream os;
+    os.precision(4);
+    os << "[" << a.x() << ", " << a.y() << ", " << a.z() << "] to [" << b.x() << ", " << b.y()
+       << ", " << b.z() << "]";
+    return os.str();
+  };
+  for (const SphBoundaryMesh& b : boundaries) {
+    if (b.container || b.mesh.vertices.empty()) continue;
+    const Aabb bounds = b.mesh.bounds();
+    const Vec3d bl = bounds.min().cast<double>(), bh = bounds.max().cast<double>();
+    const bool outside = (bl.array() < lo.array() - r).any() || (bh.array() > hi.array() + r).any();
+    if (outside)
+      throw ConfigError("/driver/wind_tunnel: the solid '" + b.name + "' (" + box(bl, bh) +
+                        ") sticks out of the tunnel (" + box(lo, hi) +
+                        "): enlarge the tunnel or make the object smaller");
+    if (bl.x() < bufferEnd)
+      throw ConfigError("/driver/wind_tunnel: the solid '" + b.name + "' (" + box(bl, bh) +
+                        ") reaches into the inlet buffer (x < " + std::to_string(bufferEnd) +
+                        " m, buffer_layers 2r behind the inlet at x = " + std::to_string(lo.x()) +
+                        "): move the tunnel's min x upstream");
+  }
 }
 
 void SphDriver::requireSceneMemory(const std::vector<SphBoundaryMesh>& boundaries,

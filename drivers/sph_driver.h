@@ -114,6 +114,9 @@ class SphDriver : public MotionDriver {
 
  private:
   /// Refuses (ConfigError) a scene whose initial particles exceed the solver's memory budget.
+  /// @throw ConfigError when a solid boundary sticks out of the wind tunnel or into its
+  /// inlet buffer.
+  void requireSolidsInsideTunnel(const std::vector<SphBoundaryMesh>& boundaries) const;
   void requireSceneMemory(const std::vector<SphBoundaryMesh>& boundaries,
                           const std::optional<TriangleMesh>& stirrerMesh) const;
   void updateStirrer();

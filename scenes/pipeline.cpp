@@ -1,7 +1,9 @@
 #include "il/scenes/pipeline.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <sstream>
 #include <string>
 
 #include "il/core/cpu_features.h"
@@ -88,6 +90,32 @@ std::shared_ptr<const landscape::SensorField> buildSensorField(const TriangleMes
       landscape::SensorField::build(object, space, settings.sensors, Rng::mix(seed, 1)));
 }
 
+namespace {
+
+// Before anything is simulated: an object far smaller than the sensor spacing gets one or
+// two sensors, and its "signature" says nothing about it (a 4 cm car under wind_car's 4 cm
+// spacing ran to the end with 1 sensor). The floor is 16 sensors (two octree levels of
+// cells around the object); the paper's objects have about 3,000.
+void requireEnoughSensors(const TriangleMesh& object, const LandscapeSettings& settings,
+                                 const landscape::SensorField& field) {
+  constexpr std::size_t kMinSensors = 16;
+  const std::size_t n = field.surfaceSamples().size();
+  if (field.sensors().size() >= kMinSensors) return;
+  const double c = settings.sensors.sample_distance;
+  // Poisson-disk counts scale as 1 / c^2: aim at about 500 samples.
+  const double suggested = c * std::sqrt(double(std::max<std::size_t>(n, 1)) / 500.0);
+  std::ostringstream os;
+  os.precision(3);
+  os << "/landscape/sensors/sample_distance: the object, " << object.bounds().sizes().maxCoeff()
+     << " m across, gets " << n << " surface sample" << (n == 1 ? "" : "s") << " and "
+     << field.sensors().size() << " sensor" << (field.sensors().size() == 1 ? "" : "s")
+     << " at a sample distance of " << c << " m; a signature needs at least " << kMinSensors
+     << " sensors: set sample_distance to about " << suggested << " m, or scale the object up";
+  throw ConfigError(os.str());
+}
+
+}  // namespace
+
 void capture(drivers::MotionDriver& driver, landscape::Recorder& recorder,
              const ProgressFn& progress, const FrameFn& onFrame) {
   const landscape::CaptureSettings& settings = recorder.capture();
@@ -122,6 +150,7 @@ PipelineResult runPipeline(const TriangleMesh& object, const LandscapeSettings& 
   auto start = Clock::now();
   report(options.progress, "sensors", 0.0);
   result.sensor_field = buildSensorField(object, settings, identity.seed);
+  requireEnoughSensors(object, settings, *result.sensor_field);
   const SurfaceQuery surface(object);
   report(options.progress, "sensors", 1.0);
   result.timings.sensors = secondsSince(start);

@@ -74,8 +74,10 @@ std::unique_ptr<drivers::MotionDriver> makeSphDriver(const DriverInputs& in, std
     return std::make_unique<drivers::SphDriver>(std::move(settings), std::move(boundaries),
                                                 std::move(stirrer));
   } catch (const ConfigError& e) {
-    throw ConfigError(scene.source.string() + ": /drivers/" + std::to_string(index) + ": " +
-                      e.what());
+    // The driver names its own fields from "/driver"; in the scene that is /drivers/<index>.
+    const std::string what = e.what(), here = "/drivers/" + std::to_string(index);
+    throw ConfigError(scene.source.string() + ": " +
+                      (what.starts_with("/driver/") ? here + what.substr(7) : here + ": " + what));
   }
 }
 
@@ -338,6 +340,10 @@ RunResult runScene(const Scene& scene, const RunOptions& options) {
   } catch (const RuntimeFailure& e) {  // a run that went wrong: say which scene
     const std::string what = e.what();
     throw RuntimeFailure(
+        what.starts_with(scene.source.string()) ? what : scene.source.string() + ": " + what);
+  } catch (const ConfigError& e) {  // a set-up that cannot work (too few sensors)
+    const std::string what = e.what();
+    throw ConfigError(
         what.starts_with(scene.source.string()) ? what : scene.source.string() + ": " + what);
   }
   const landscape::Recorder& recorder = *run.recorder;

@@ -199,6 +199,29 @@ TEST(Pipeline, ACaptureThatRecordsNothingIsAnErrorUnlessAllowed) {
   EXPECT_TRUE(r.signature.full().empty());
 }
 
+// An object far smaller than the sensor spacing is refused before the capture: the driver
+// is never advanced.
+TEST(Pipeline, AnObjectWithTooFewSensorsIsRefusedBeforeTheCapture) {
+  TriangleMesh object = builtinMesh("cup");    // 0.3 m across
+  for (Vec3f& v : object.vertices) v *= 0.1f;  // 3 cm
+  LandscapeSettings settings;
+  settings.sensors.sample_distance = 0.02;
+  SwirlDriver driver(10, 1.0, 1);
+  try {
+    runPipeline(object, settings, driver, {"tiny", "", 1});
+    FAIL() << "a 3 cm object under a 2 cm sensor spacing ran";
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("/landscape/sensors/sample_distance"), std::string::npos) << what;
+    EXPECT_NE(what.find("0.03 m across"), std::string::npos) << what;
+  }
+  EXPECT_EQ(driver.timeSeconds(), 0.0) << "nothing was simulated";
+  settings.sensors.sample_distance = 0.002;  // the suggested order of magnitude
+  settings.capture.allow_empty = true;       // the swirl may miss so small a space
+  SwirlDriver again(10, 1.0, 1);
+  EXPECT_NO_THROW(runPipeline(object, settings, again, {"tiny", "", 1}));
+}
+
 TEST(DriverRegistry, CustomTypesAreCheckedWithTheirJsonPath) {
   const DriverRegistry registry = swirlRegistry();
   EXPECT_TRUE(registry.has("swirl"));

@@ -119,6 +119,34 @@ TEST(SphDriver, WindTunnelNeedsZeroGravity) {
   }
 }
 
+// A solid that sticks out of the tunnel, or into its inlet buffer, is refused before any
+// fluid is made; one inside is fine.
+TEST(SphDriver, SolidsMustBeInsideTheTunnelAndClearOfItsInlet) {
+  SphDriverSettings s;
+  s.solver.particle_radius = 0.05;
+  s.solver.gravity = Vec3d::Zero();
+  s.wind_tunnel = sph::WindTunnelSettings{};
+  s.wind_tunnel->min = Vec3d(0, 0, 0);
+  s.wind_tunnel->max = Vec3d(2, 1, 1);  // buffer: x < 4 layers x 2r = 0.4 m
+  auto solid = [](const Vec3f& lo, const Vec3f& hi) {
+    return std::vector<SphBoundaryMesh>{{"object", sph::makeBoxMesh(Aabb(lo, hi)), false}};
+  };
+  auto message = [&](const std::vector<SphBoundaryMesh>& b) -> std::string {
+    try {
+      SphDriver driver(s, b);
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(message(solid(Vec3f(0.8f, 0.3f, 0.3f), Vec3f(1.2f, 1.4f, 0.7f))).find("sticks out"),
+            std::string::npos);
+  EXPECT_NE(message(solid(Vec3f(0.2f, 0.3f, 0.3f), Vec3f(0.6f, 0.7f, 0.7f))).find("inlet buffer"),
+            std::string::npos);
+  // Resting on the floor (within r of the wall plane) and clear of the buffer: accepted.
+  EXPECT_EQ(message(solid(Vec3f(0.8f, 0.3f, -0.02f), Vec3f(1.2f, 0.7f, 0.4f))), "");
+}
+
 const std::filesystem::path kDir = std::filesystem::path(IL_TEST_OUTPUT_DIR) / "sph_driver";
 
 TEST(SphDriver, TrackedCountFarAboveTheFluidAllocatesNothingForIt) {
