@@ -139,14 +139,63 @@ void writeEmbeddingSvg(const std::filesystem::path& path, const Eigen::MatrixXd&
   std::ostringstream svg;
   svg << svgHeader(width, height, title, margin) << svgFrame(x0, y0, plot, plot)
       << "<g class=\"points\">\n";
+  // Names go beside their points where they do not cover another name or point: right,
+  // left, above or below, the first that is free (greedy, in point order, so the page is
+  // deterministic); a name with no free place is left out and its point keeps it as a
+  // hover title. Boxes are estimated (9 px type: 5.4 px per character, 10 px high).
+  struct Box {
+    double x0, y0, x1, y1;
+    bool overlaps(const Box& o) const { return x0 < o.x1 && o.x0 < x1 && y0 < o.y1 && o.y0 < y1; }
+  };
+  std::vector<Box> taken;
+  for (std::size_t i = 0; i < n; ++i)
+    if (drawn(i)) {
+      const double cx = xOf(coord(i, 0)), cy = yOf(coord(i, 1));
+      taken.push_back({cx - 5, cy - 5, cx + 5, cy + 5});
+    }
+  std::size_t hidden = 0;
   for (std::size_t i = 0; i < n; ++i) {
     if (!drawn(i)) continue;
-    const std::string x = svgFixed(xOf(coord(i, 0))), y = svgFixed(yOf(coord(i, 1)));
+    const double cx = xOf(coord(i, 0)), cy = yOf(coord(i, 1));
+    const std::string x = svgFixed(cx), y = svgFixed(cy);
     svg << "<circle cx=\"" << x << "\" cy=\"" << y << "\" r=\"5\" fill=\""
         << svgPaletteColour(classes[labels[i]]) << "\" stroke=\"#333\" stroke-width=\"0.5\"><title>"
-        << svgEscaped(names[i]) << " (" << svgEscaped(labels[i]) << ")</title></circle>"
-        << "<text x=\"" << x << "\" y=\"" << y << "\" dx=\"7\" dy=\"4\" font-size=\"9\" "
-        << "fill=\"#444\">" << svgEscaped(names[i]) << "</text>\n";
+        << svgEscaped(names[i]) << " (" << svgEscaped(labels[i]) << ")</title></circle>";
+    const double w = 5.4 * double(names[i].size()), h = 10;
+    struct Place {
+      double dx, dy;
+      const char* anchor;
+      Box box;
+    };
+    const Place places[] = {{7, 4, "start", {cx + 7, cy - 6, cx + 7 + w, cy + 4}},
+                            {-7, 4, "end", {cx - 7 - w, cy - 6, cx - 7, cy + 4}},
+                            {0, -8, "middle", {cx - w / 2, cy - 8 - h, cx + w / 2, cy - 8}},
+                            {0, 16, "middle", {cx - w / 2, cy + 6, cx + w / 2, cy + 6 + h}}};
+    const Place* chosen = nullptr;
+    for (const Place& p : places) {
+      bool free = true;
+      for (const Box& b : taken) {
+        // The point's own circle does not count against its name.
+        if (std::abs(b.x0 + 5 - cx) < 1e-9 && std::abs(b.y0 + 5 - cy) < 1e-9) continue;
+        if (p.box.overlaps(b)) {
+          free = false;
+          break;
+        }
+      }
+      if (free) {
+        chosen = &p;
+        break;
+      }
+    }
+    if (chosen) {
+      taken.push_back(chosen->box);
+      svg << "<text x=\"" << x << "\" y=\"" << y << "\" dx=\"" << chosen->dx << "\" dy=\""
+          << chosen->dy << "\" text-anchor=\"" << chosen->anchor << "\" font-size=\"9\" "
+          << "fill=\"#444\">" << svgEscaped(names[i]) << "</text>";
+    } else {
+      ++hidden;
+    }
+    svg << "\n";
   }
   svg << "</g>\n<g class=\"legend\">\n";
   for (const auto& [label, k] : classes) {
@@ -158,6 +207,8 @@ void writeEmbeddingSvg(const std::filesystem::path& path, const Eigen::MatrixXd&
   svg << "</g>\n<text x=\"" << x0 << "\" y=\"" << y0 + plot + 24
       << "\" fill=\"#555\">classical MDS, axes 1 (x) and 2 (y), equal scale";
   if (skipped > 0) svg << "; " << skipped << " points with non-finite coordinates not drawn";
+  if (hidden > 0)
+    svg << "; " << hidden << " names left out where they would overlap (hover a point)";
   svg << "</text>\n</svg>\n";
   writeTextAtomically(path, svg.str());
 }

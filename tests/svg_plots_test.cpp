@@ -197,6 +197,55 @@ TEST(EmbeddingSvg, DegenerateEmbeddingsGiveValidPlots) {
                DataError);
 }
 
+// Names never cover each other: each goes right, left, above or below its point where that
+// is free, or is left out (its point keeps a hover title) and counted on the page.
+TEST(EmbeddingSvg, NamesDoNotOverlap) {
+  // 40 points in 4 tight clusters, and 4 points far apart.
+  Eigen::MatrixXd xy(44, 2);
+  std::vector<std::string> names, labels;
+  for (int i = 0; i < 40; ++i) {
+    xy.row(i) << (i % 4) * 10.0 + 1e-3 * i, (i % 2) * 10.0;
+    names.push_back("object_" + std::to_string(i));
+    labels.push_back(i % 2 ? "cup" : "bowl");
+  }
+  for (int i = 40; i < 44; ++i) {
+    xy.row(i) << -20.0 + 10 * (i - 40), -20.0;
+    names.push_back("far_" + std::to_string(i));
+    labels.push_back("far");
+  }
+  const auto path = kDir / "embedding_crowded.svg";
+  writeEmbeddingSvg(path, xy, names, labels, "crowded");
+  const Document doc = readPlot(path);
+  ASSERT_EQ(doc.error, "");
+  EXPECT_EQ(doc.count("circle", "points"), 44u);
+  const auto texts = doc.find("text", "points");
+  struct Box {
+    double x0, y0, x1, y1;
+  };
+  std::vector<Box> boxes;
+  for (int t : texts) {
+    const auto& a = doc.elements[t].attributes;
+    const double x = std::atof(a.at("x").c_str()) + std::atof(a.at("dx").c_str());
+    const double y = std::atof(a.at("y").c_str()) + std::atof(a.at("dy").c_str());
+    const double w = 5.4 * double(doc.elements[t].text.size());
+    const std::string anchor = a.at("text-anchor");
+    const double left = anchor == "start" ? x : anchor == "end" ? x - w : x - w / 2;
+    boxes.push_back({left, y - 10, left + w, y});
+  }
+  for (std::size_t i = 0; i < boxes.size(); ++i)
+    for (std::size_t j = i + 1; j < boxes.size(); ++j) {
+      const bool overlap = boxes[i].x0 < boxes[j].x1 - 0.5 && boxes[j].x0 < boxes[i].x1 - 0.5 &&
+                           boxes[i].y0 < boxes[j].y1 - 0.5 && boxes[j].y0 < boxes[i].y1 - 0.5;
+      EXPECT_FALSE(overlap) << doc.elements[texts[i]].text << " / " << doc.elements[texts[j]].text;
+    }
+  // Each cluster shows at most its four places; the far points all show theirs.
+  EXPECT_LE(texts.size(), 4u * 4 + 4);
+  EXPECT_GE(texts.size(), 4u + 4);
+  for (int i = 40; i < 44; ++i) EXPECT_THAT(doc.texts(), HasSubstr("far_" + std::to_string(i)));
+  const std::size_t hidden = 44 - texts.size();
+  EXPECT_THAT(doc.texts(), HasSubstr(std::to_string(hidden) + " names left out"));
+}
+
 TEST(EmbeddingSvg, ManyClassesFitOnThePage) {
   const int n = 45;
   Eigen::MatrixXd xy(n, 2);
