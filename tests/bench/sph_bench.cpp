@@ -194,7 +194,8 @@ void report(benchmark::State& state, const Solver& solver, std::int64_t steps, d
   state.counters["fluid_bytes_per_particle"] = double(mem.fluidBytes + mem.neighborBytes) / n;
   state.counters["boundary_bytes_per_particle"] =
       double(mem.boundaryBytes) / double(solver.boundaryPositions().size());
-  // SPlisHSPlasH 2.16 on this machine, 2 threads: 7.2e5 particle-steps/s (issue 3).
+  // SPlisHSPlasH 2.16 on this machine, 2 threads: 7.2e5 particle-steps/s (issue 3; 6.6-7.5e5
+  // in session 6 at 59 k particles). scripts/bench_vs_peer.py measures it in the same run.
   state.counters["vs_splishsplash"] =
       benchmark::Counter(double(steps) * n / 7.2e5, benchmark::Counter::kIsRate);
 }
