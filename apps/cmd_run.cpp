@@ -229,6 +229,23 @@ void inspectFile(const std::string& file) {
     const auto& c = model.clips[k];
     std::printf("    %zu  %-24s %.3f s, %zu animated joints\n", k, c.name.c_str(),
                 c.duration_seconds, c.channels.size());
+    // Where the character goes over the clip (what an interaction space must hold): the
+    // posed mesh at 17 times from start to end.
+    Aabb swept;
+    Vec3f first = Vec3f::Zero(), last = Vec3f::Zero();
+    constexpr int kSamples = 16;
+    for (int i = 0; i <= kSamples; ++i) {
+      const double t = c.duration_seconds * double(i) / kSamples;
+      const Aabb b = drivers::poseMesh(model, k, t).bounds();
+      swept.extend(b);
+      if (i == 0) first = b.center();
+      if (i == kSamples) last = b.center();
+    }
+    std::printf(
+        "       over the clip [%.4g, %.4g] x [%.4g, %.4g] x [%.4g, %.4g]; the bounds' centre "
+        "moves %.4g\n",
+        swept.min().x(), swept.max().x(), swept.min().y(), swept.max().y(), swept.min().z(),
+        swept.max().z(), (last - first).norm());
   }
 }
 

@@ -154,6 +154,10 @@ check "inspect finds the tetrahedron closed" grep -q "surface  *closed, 1 compon
 check "inspect finds the open one's 3 boundary edges" grep -q "open: 3 boundary edges" "$out/inspect.txt"
 "$bin" inspect "$out/t1/signature.sig" > "$out/inspect.txt" 2>&1
 check "inspect summarises a signature" grep -q "scene           sweep_chair" "$out/inspect.txt"
+if [ -f /usr/share/assimp/models/BVH/01_01.bvh ]; then
+  "$bin" inspect /usr/share/assimp/models/BVH/01_01.bvh > "$out/inspect.txt" 2>&1
+  check "inspect gives an animation's bounds over its clip" grep -q "over the clip \[" "$out/inspect.txt"
+fi
 expect_error "inspect of a dataset spec" "a dataset spec, not a mesh" inspect "$scenes_dir/../datasets/seating.json"
 
 echo "$passed passed, $fail failed"
