@@ -358,9 +358,10 @@ RunResult runScene(const Scene& scene, const RunOptions& options) {
     report(options.progress, "write", 0.0);
     landscape::writeSignatureJson(dir / "signature.sig.json", sig);
     landscape::writeSignatureBinary(dir / "signature.sig", sig);
+    if ((visuals || options.write_preview) && scene.output.preview_png)
+      writePreview(dir / "preview.png", object, recorder);
     if (visuals) {
       analysis::writeSignatureSvg(dir / "signature.svg", sig);
-      if (scene.output.preview_png) writePreview(dir / "preview.png", object, recorder);
       if (scene.output.object_vtk) vtk::writeMesh(dir / "object.vtk", object);
       if (scene.output.sensors_vtk) writeSensors(dir / "sensors.vtk", recorder);
       if (scene.output.trajectories_vtk) writeTrajectories(dir / "trajectories.vtk", recorder);

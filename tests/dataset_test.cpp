@@ -104,7 +104,8 @@ void expectSameDataset(const fs::path& a, const fs::path& b) {
   std::size_t items = 0;
   for (const auto& e : fs::directory_iterator(a / "items")) {
     const fs::path other = b / "items" / e.path().filename();
-    for (const char* f : {"signature.sig", "signature.sig.json", "object.ply", "item.json"}) {
+    for (const char* f :
+         {"signature.sig", "signature.sig.json", "object.ply", "preview.png", "item.json"}) {
       ASSERT_TRUE(fs::exists(other / f)) << other / f;
       EXPECT_EQ(readFile(e.path() / f), readFile(other / f)) << e.path().filename() << "/" << f;
     }
