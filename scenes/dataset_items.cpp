@@ -194,6 +194,7 @@ void runItem(const Scene& scene, const DatasetItem& item, ItemRecord& r, const f
   options.output_dir = tmp;
   options.seed = item.seed;
   options.write_visuals = false;
+  options.write_preview = true;
   const RunResult result = runScene(scene, options);
   r.timings = result.timings;
   // run.json holds timings and the thread count: it would make items/ differ between runs.

@@ -21,9 +21,9 @@ struct RunOptions {
   std::filesystem::path output_dir;   ///< empty: write nothing
   std::optional<std::uint64_t> seed;  ///< overrides the scene's seed
   bool write_visuals = true;          ///< VTK / VDB files as the scene's `output` says
-  /// preview.png (when the scene's output.preview_png is on), also without the visuals:
-  /// dataset items get one each for browsing (deterministic, 30-100 kB, ~0.04 s).
-  bool write_preview = true;
+  /// preview.png also when write_visuals is off (dataset items get one each, for browsing:
+  /// deterministic, 30-100 kB, ~0.04 s); with the visuals it follows output.preview_png.
+  bool write_preview = false;
   /// Also return the full-capture cell fields, the sensors and the placed object in
   /// RunResult (saliency, correspondence).
   bool keep_fields = false;
