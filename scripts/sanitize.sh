@@ -36,7 +36,7 @@ EXCLUDE_LABELS=consumer
 # WCSPH tank: 15 s normally, 3.5 min under ASan, over 12 min under TSan, with the solver
 # loops the dam break runs too) and the portable neighbour-grid variants
 # (sph_neighbor_grid_test's loops on other SIMD paths).
-TSAN_TESTS="${IL_TSAN_TESTS:-sph_solver_test sph_driver_test sph_emitter_test sph_boundary_test
+TSAN_TESTS="${IL_TSAN_TESTS:-sph_solver_test sph_viscosity_test sph_driver_test sph_emitter_test sph_boundary_test
   sph_neighbor_grid_test sph_particles_test sph_dam_break_test sph_validation_test recorder_test
   sensor_field_test encoder_test motion_sampling_test skinned_mesh_test skinned_driver_test
   rigid_driver_test replay_driver_test composite_driver_test distance_matrix_test retrieval_test
