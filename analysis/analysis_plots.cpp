@@ -153,9 +153,10 @@ void writeEmbeddingSvg(const std::filesystem::path& path, const Eigen::MatrixXd&
       const double cx = xOf(coord(i, 0)), cy = yOf(coord(i, 1));
       taken.push_back({cx - 5, cy - 5, cx + 5, cy + 5});
     }
-  std::size_t hidden = 0;
+  std::size_t hidden = 0, point = 0;  // point: this circle's box, taken[point]
   for (std::size_t i = 0; i < n; ++i) {
     if (!drawn(i)) continue;
+    const std::size_t own = point++;
     const double cx = xOf(coord(i, 0)), cy = yOf(coord(i, 1));
     const std::string x = svgFixed(cx), y = svgFixed(cy);
     svg << "<circle cx=\"" << x << "\" cy=\"" << y << "\" r=\"5\" fill=\""
@@ -174,10 +175,9 @@ void writeEmbeddingSvg(const std::filesystem::path& path, const Eigen::MatrixXd&
     const Place* chosen = nullptr;
     for (const Place& p : places) {
       bool free = true;
-      for (const Box& b : taken) {
-        // The point's own circle does not count against its name.
-        if (std::abs(b.x0 + 5 - cx) < 1e-9 && std::abs(b.y0 + 5 - cy) < 1e-9) continue;
-        if (p.box.overlaps(b)) {
+      for (std::size_t k = 0; k < taken.size(); ++k) {
+        if (k == own) continue;  // the point's own circle does not count against its name
+        if (p.box.overlaps(taken[k])) {
           free = false;
           break;
         }

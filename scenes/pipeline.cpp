@@ -97,7 +97,7 @@ namespace {
 // spacing ran to the end with 1 sensor). The floor is 16 sensors (two octree levels of
 // cells around the object); the paper's objects have about 3,000.
 void requireEnoughSensors(const TriangleMesh& object, const LandscapeSettings& settings,
-                                 const landscape::SensorField& field) {
+                          const landscape::SensorField& field) {
   constexpr std::size_t kMinSensors = 16;
   const std::size_t n = field.surfaceSamples().size();
   if (field.sensors().size() >= kMinSensors) return;

@@ -333,18 +333,17 @@ RunResult runScene(const Scene& scene, const RunOptions& options) {
   }
   // Settings were checked at load; a space flat around this object is found here, named.
   scene.interaction_space.resolve(object, scene.source.string() + ": /interaction_space");
+  auto namingScene = [&](const std::string& what) {
+    return what.starts_with(scene.source.string()) ? what : scene.source.string() + ": " + what;
+  };
   PipelineResult run;
   try {
     run = runPipeline(object, scene.landscapeSettings(), *driver, {scene.name, scene.hash, seed},
                       pipelineOptions);
   } catch (const RuntimeFailure& e) {  // a run that went wrong: say which scene
-    const std::string what = e.what();
-    throw RuntimeFailure(
-        what.starts_with(scene.source.string()) ? what : scene.source.string() + ": " + what);
+    throw RuntimeFailure(namingScene(e.what()));
   } catch (const ConfigError& e) {  // a set-up that cannot work (too few sensors)
-    const std::string what = e.what();
-    throw ConfigError(
-        what.starts_with(scene.source.string()) ? what : scene.source.string() + ": " + what);
+    throw ConfigError(namingScene(e.what()));
   }
   const landscape::Recorder& recorder = *run.recorder;
   const landscape::SensorField& field = *run.sensor_field;

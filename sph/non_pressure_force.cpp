@@ -8,18 +8,27 @@
 
 namespace il::sph {
 
+namespace {
+
+using Range = tbb::blocked_range<std::size_t>;
+
+// m_j / rho_j = V_j / (rho_j / rho0) once per particle instead of a division per pair
+// (the same bits: the pair terms multiply the same quotient). A local of each call, not a
+// member: one force object may serve solvers running side by side.
+std::vector<float> massOverDensity(const StepContext& c) {
+  std::vector<float> out(c.size());
+  tbb::parallel_for(Range(0, c.size()), [&](const Range& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) out[i] = c.volumes[i] / c.densityRatios[i];
+  });
+  return out;
+}
+
+}  // namespace
+
 void ViscosityXSPH::addAccelerations(const StepContext& c, double dt, std::span<Vec3f> acc) {
   if (c_ == 0.0 || !(dt > 0.0)) return;
   const float scale = float(c_ / dt);
-  using Range = tbb::blocked_range<std::size_t>;
-  // m_j / rho_j = V_j / (rho_j / rho0) once per particle instead of a division per pair
-  // (the same bits: the pair term below multiplies the same quotient by W). A local, not
-  // a member: one force object may serve solvers running side by side.
-  std::vector<float> volumeOverRatio(c.size());
-  tbb::parallel_for(Range(0, c.size()), [&](const Range& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i)
-      volumeOverRatio[i] = c.volumes[i] / c.densityRatios[i];
-  });
+  const std::vector<float> volumeOverRatio = massOverDensity(c);
   tbb::parallel_for(Range(0, c.size()), [&](const Range& r) {
     const NeighborLists& fl = *c.fluid.lists;
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
@@ -42,12 +51,7 @@ void ViscosityStandard::addAccelerations(const StepContext& c, double, std::span
   constexpr float kDimensionFactor = 10.f;  // 2 (dim + 2)
   const float fluidScale = kDimensionFactor * float(nu_);
   const float boundaryScale = kDimensionFactor * float(boundaryNu_);
-  using Range = tbb::blocked_range<std::size_t>;
-  std::vector<float> volumeOverRatio(c.size());  // m_j / rho_j, as in ViscosityXSPH
-  tbb::parallel_for(Range(0, c.size()), [&](const Range& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i)
-      volumeOverRatio[i] = c.volumes[i] / c.densityRatios[i];
-  });
+  const std::vector<float> volumeOverRatio = massOverDensity(c);
   tbb::parallel_for(Range(0, c.size()), [&](const Range& r) {
     const NeighborLists& fl = *c.fluid.lists;
     const NeighborLists& bl = *c.boundary.lists;

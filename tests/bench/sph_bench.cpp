@@ -13,6 +13,7 @@
 #include "il/sph/dfsph_pair_sums.h"
 #include "il/sph/neighbor_grid.h"
 #include "il/sph/solver.h"
+#include "peer_dam_break.h"
 
 namespace {
 
@@ -154,29 +155,10 @@ void BM_DfsphPairSums(benchmark::State& state) {
 }
 BENCHMARK(BM_DfsphPairSums)->ArgName("avx2")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
-// SPlisHSPlasH's DamBreakModel (data/Scenes/DamBreakModel.json, y up there) in this frame,
-// z up, as scenes/library/dam_break.json: a 4 m long, 1.5 m deep, 3 m tall tank; the 1 m
-// water cube 0.05 m from the back wall (x) and the floor, centred in depth. The block is
-// the cube shrunk by r on every side, so that the lattice holds the 39^3 = 59,319 particles
-// of r = 0.0125 m that SPlisHSPlasH samples in it.
+// SPlisHSPlasH's DamBreakModel at r = 0.0125 m: 59,319 fluid particles (peer_dam_break.h).
 std::unique_ptr<Solver> damBreak() {
-  SolverSettings s;
-  s.particle_radius = kRadius;
-  s.kernel = "cubic_spline";
-  s.support_factor = 4;
-  s.pressure_solver = "dfsph";
-  s.density_error_percent = 0.05;
-  s.divergence_error_percent = 0.1;
-  s.cfl_factor = 1;
-  s.max_time_step_seconds = 0.005;
-  s.viscosity_model = "standard";  // the peer's method 1, nu = 0.01 m^2/s
-  s.viscosity = 0.01;
-  auto solver = std::make_unique<Solver>(s);
-  solver->addBoundary(makeBoxMesh(il::Aabb(Vec3f(0, 0, 0), Vec3f(4, 1.5f, 3))), "tank");
-  const float r = float(kRadius);
-  solver->addFluidBlock(
-      il::Aabb(Vec3f(0.05f + r, 0.25f + r, 0.05f + r), Vec3f(1.05f - r, 1.25f - r, 1.05f - r)),
-      Vec3f::Zero());
+  auto solver = std::make_unique<Solver>(il::bench::peerDamBreakSettings(kRadius));
+  il::bench::addPeerDamBreak(*solver);
   return solver;
 }
 

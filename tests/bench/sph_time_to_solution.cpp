@@ -5,9 +5,10 @@
 //
 // Prints one JSON line (fluid and boundary particles, steps, wall seconds of set-up and of
 // stepping, particle-steps/s, pressure and divergence iterations, the largest density error,
-// peak RSS in bytes and per fluid particle). --frames F also prints, every 1/F s, the front
-// (largest x of the fluid), the highest fluid z and where it is, the mean fluid z: the figures that
-// scripts/peer_dam_break.sh reads from SPlisHSPlasH's own output for a side-by-side check.
+// peak RSS in bytes and per fluid particle); scripts/bench_vs_peer.py runs it beside the peer.
+// --frames F also prints, every 1/F s, the front (largest x of the fluid), the highest fluid
+// z and where it is, and the mean fluid z, the figures docs/sph.md compares with the peer's
+// VTK frames.
 // --trace prints every step's dt and its fastest particle (what the CFL step follows).
 // One run per process because ru_maxrss only grows: runs in one process would share a peak.
 #include <sys/resource.h>
@@ -22,8 +23,8 @@
 #include <nlohmann/json.hpp>
 
 #include "il/core/error.h"
-#include "il/core/mesh.h"
 #include "il/sph/solver.h"
+#include "peer_dam_break.h"
 
 namespace {
 
@@ -32,18 +33,6 @@ using Clock = std::chrono::steady_clock;
 
 double seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
-}
-
-// The geometry of SPlisHSPlasH's data/Scenes/DamBreakModel.json (y up there) in this
-// project's frame, z up, as scenes/library/dam_break.json: a 4 m long, 1.5 m deep, 3 m tall
-// tank and a 1 m water cube 0.05 m from the back wall (x) and the floor, centred in depth,
-// shrunk by r on every side so that the lattice holds the peer's particle count
-// (39^3 = 59,319 at r = 0.0125 m).
-void addDamBreak(il::sph::Solver& solver, float r) {
-  solver.addBoundary(il::sph::makeBoxMesh(il::Aabb(Vec3f(0, 0, 0), Vec3f(4, 1.5f, 3))), "tank");
-  solver.addFluidBlock(
-      il::Aabb(Vec3f(0.05f + r, 0.25f + r, 0.05f + r), Vec3f(1.05f - r, 1.25f - r, 1.05f - r)),
-      Vec3f::Zero());
 }
 
 // What limits the step: the fastest particle (CFL) and the solvers' work.
@@ -88,9 +77,7 @@ nlohmann::json frameFigures(const il::sph::Solver& solver) {
 
 int main(int argc, char** argv) {
   CLI::App app("DFSPH time to solution on SPlisHSPlasH's DamBreakModel");
-  il::sph::SolverSettings s;
-  s.particle_radius = 0.0125;
-  s.viscosity_model = "standard";  // the peer's scene: its method 1, nu = 0.01 m^2/s
+  il::sph::SolverSettings s = il::bench::peerDamBreakSettings(0.0125);
   double simulated = 0.25, fps = 0;
   int threads = 2;
   bool trace = false;
@@ -119,7 +106,7 @@ int main(int argc, char** argv) {
     s.validate("--");
     const Clock::time_point start = Clock::now();
     il::sph::Solver solver(s);
-    addDamBreak(solver, float(s.particle_radius));
+    il::bench::addPeerDamBreak(solver);
     const double setup = seconds(start);
     std::int64_t steps = 0;
     double iterations = 0, divergenceIterations = 0, maxError = 0;
