@@ -37,8 +37,7 @@ std::vector<std::size_t> orderByLabel(std::span<const std::string> labels) {
   return order;
 }
 
-void writePrCurvesSvg(const std::filesystem::path& path, std::span<const PrCurve> curves,
-                      const std::string& title) {
+std::string prCurvesSvg(std::span<const PrCurve> curves, const std::string& title) {
   const int plot = 420, margin = 56, legendW = 200;
   const int x0 = margin, y0 = 40;
   const int width = margin + plot + 30 + legendW;
@@ -90,12 +89,11 @@ void writePrCurvesSvg(const std::filesystem::path& path, std::span<const PrCurve
         << ly + 1 << "\">" << svgEscaped(curves[c].name) << "</text>\n";
   }
   svg << "</g>\n</svg>\n";
-  writeTextAtomically(path, svg.str());
+  return svg.str();
 }
 
-void writeEmbeddingSvg(const std::filesystem::path& path, const Eigen::MatrixXd& coordinates,
-                       std::span<const std::string> names, std::span<const std::string> labels,
-                       const std::string& title) {
+std::string embeddingSvg(const Eigen::MatrixXd& coordinates, std::span<const std::string> names,
+                         std::span<const std::string> labels, const std::string& title) {
   const auto n = static_cast<std::size_t>(coordinates.rows());
   if (names.size() != n || labels.size() != n || coordinates.cols() < 1) {
     throw DataError("embedding plot: " + std::to_string(n) + " points, " +
@@ -140,9 +138,9 @@ void writeEmbeddingSvg(const std::filesystem::path& path, const Eigen::MatrixXd&
   svg << svgHeader(width, height, title, margin) << svgFrame(x0, y0, plot, plot)
       << "<g class=\"points\">\n";
   // Names go beside their points where they do not cover another name or point: right,
-  // left, above or below, the first that is free (greedy, in point order, so the page is
-  // deterministic); a name with no free place is left out and its point keeps it as a
-  // hover title. Boxes are estimated (9 px type: 5.4 px per character, 10 px high).
+  // left, above or below, the first that is free and on the page (greedy, in point order, so the
+  // page is deterministic); a name with no free place is left out and its point keeps it as a hover
+  // title. Boxes are estimated (9 px type: 5.4 px per character, 10 px high).
   struct Box {
     double x0, y0, x1, y1;
     bool overlaps(const Box& o) const { return x0 < o.x1 && o.x0 < x1 && y0 < o.y1 && o.y0 < y1; }
@@ -174,7 +172,9 @@ void writeEmbeddingSvg(const std::filesystem::path& path, const Eigen::MatrixXd&
                             {0, 16, "middle", {cx - w / 2, cy + 6, cx + w / 2, cy + 6 + h}}};
     const Place* chosen = nullptr;
     for (const Place& p : places) {
-      bool free = true;
+      // On the page and clear of the legend (right of the plot), or not at all.
+      bool free = p.box.x0 >= 2 && p.box.x1 <= x0 + plot + 24 && p.box.y0 >= y0 - 12 &&
+                  p.box.y1 <= y0 + plot + 12;
       for (std::size_t k = 0; k < taken.size(); ++k) {
         if (k == own) continue;  // the point's own circle does not count against its name
         if (p.box.overlaps(taken[k])) {
@@ -210,12 +210,11 @@ void writeEmbeddingSvg(const std::filesystem::path& path, const Eigen::MatrixXd&
   if (hidden > 0)
     svg << "; " << hidden << " names left out where they would overlap (hover a point)";
   svg << "</text>\n</svg>\n";
-  writeTextAtomically(path, svg.str());
+  return svg.str();
 }
 
-void writeDistanceMatrixSvg(const std::filesystem::path& path, const DistanceMatrix& d,
-                            std::span<const std::string> names, std::span<const std::string> labels,
-                            const std::string& title) {
+std::string distanceMatrixSvg(const DistanceMatrix& d, std::span<const std::string> names,
+                              std::span<const std::string> labels, const std::string& title) {
   const std::size_t n = d.size();
   if (labels.size() != n || names.size() != n) {
     throw DataError("distance heat map: " + std::to_string(n) + " items, " +
@@ -292,7 +291,24 @@ void writeDistanceMatrixSvg(const std::filesystem::path& path, const DistanceMat
       << topMargin + plot << "\">0</text>\n"
       << "<text x=\"" << left << "\" y=\"" << topMargin + plot + 24
       << "\" fill=\"#555\">rows and columns ordered by label</text>\n</svg>\n";
-  writeTextAtomically(path, svg.str());
+  return svg.str();
+}
+
+void writePrCurvesSvg(const std::filesystem::path& path, std::span<const PrCurve> curves,
+                      const std::string& title) {
+  writeTextAtomically(path, prCurvesSvg(curves, title));
+}
+
+void writeEmbeddingSvg(const std::filesystem::path& path, const Eigen::MatrixXd& coordinates,
+                       std::span<const std::string> names, std::span<const std::string> labels,
+                       const std::string& title) {
+  writeTextAtomically(path, embeddingSvg(coordinates, names, labels, title));
+}
+
+void writeDistanceMatrixSvg(const std::filesystem::path& path, const DistanceMatrix& d,
+                            std::span<const std::string> names, std::span<const std::string> labels,
+                            const std::string& title) {
+  writeTextAtomically(path, distanceMatrixSvg(d, names, labels, title));
 }
 
 }  // namespace il::analysis

@@ -21,9 +21,13 @@ struct PrCurve {
   std::vector<double> recall, precision;  ///< same length; non-finite points are skipped
 };
 
+/// The `*Svg` functions return the document (for a page that inlines it, e.g. report.h);
+/// the `write*Svg` ones write the same document to a file, atomically.
+
 /// @brief Precision (y) against recall (x), both on [0, 1], one coloured polyline with
 /// markers per curve (`<g class="curve">`, empty for a curve without a finite point) and a
 /// legend; the page grows to fit the legend.
+std::string prCurvesSvg(std::span<const PrCurve> curves, const std::string& title);
 void writePrCurvesSvg(const std::filesystem::path& path, std::span<const PrCurve> curves,
                       const std::string& title);
 
@@ -32,6 +36,8 @@ void writePrCurvesSvg(const std::filesystem::path& path, std::span<const PrCurve
 /// annotated with its name. Rows with a non-finite coordinate are not drawn; the caption
 /// counts them.
 /// @throw DataError when names, labels and rows differ in count.
+std::string embeddingSvg(const Eigen::MatrixXd& coordinates, std::span<const std::string> names,
+                         std::span<const std::string> labels, const std::string& title);
 void writeEmbeddingSvg(const std::filesystem::path& path, const Eigen::MatrixXd& coordinates,
                        std::span<const std::string> names, std::span<const std::string> labels,
                        const std::string& title);
@@ -40,6 +46,8 @@ void writeEmbeddingSvg(const std::filesystem::path& path, const Eigen::MatrixXd&
 /// keep their order), white = 0 to dark blue = the largest finite value (grey: NaN), with
 /// class boundaries and labels. Above 300 items a cell shows the mean of a block of items.
 /// @throw DataError when labels differ in count from the matrix.
+std::string distanceMatrixSvg(const DistanceMatrix& d, std::span<const std::string> names,
+                              std::span<const std::string> labels, const std::string& title);
 void writeDistanceMatrixSvg(const std::filesystem::path& path, const DistanceMatrix& d,
                             std::span<const std::string> names, std::span<const std::string> labels,
                             const std::string& title);

@@ -14,6 +14,7 @@
 #include "il/analysis/distance_matrix.h"
 #include "il/analysis/embedding.h"
 #include "il/analysis/prediction.h"
+#include "il/analysis/report.h"
 #include "il/analysis/retrieval.h"
 #include "il/analysis/shape_distribution.h"
 #include "il/analysis/weight_fitting.h"
@@ -21,6 +22,7 @@
 #include "il/core/atomic_file.h"
 #include "il/core/error.h"
 #include "il/core/hash.h"
+#include "il/core/json.h"
 #include "il/core/mesh_io.h"
 #include "il/landscape/signature_io.h"
 #include "il/scenes/dataset_folder.h"
@@ -356,6 +358,65 @@ void predict(const AnalysisArgs& a, const CommonOptions& common) {
   std::printf("wrote %s\n", out.string().c_str());
 }
 
+/// What the page says about how the dataset was made: dataset.json's name, templates, seed
+/// and field mode. A folder without a readable manifest still gets a page (the other
+/// analysis commands need only index.jsonl too), with a note instead.
+std::vector<std::pair<std::string, std::string>> manifestFacts(const DatasetFolder& ds,
+                                                               std::string& name) {
+  std::vector<std::pair<std::string, std::string>> facts;
+  const fs::path file = ds.dir / "dataset.json";
+  nlohmann::json m;
+  try {
+    m = parseJson(readFile(file), file.string());
+  } catch (const Error& e) {
+    facts.emplace_back("dataset.json", std::string("not read (") + e.what() + ")");
+    return facts;
+  }
+  if (m.contains("name") && m["name"].is_string()) name = m["name"].get<std::string>();
+  if (m.contains("templates") && m["templates"].is_array()) {
+    std::string list;
+    for (const auto& t : m["templates"]) {
+      if (t.contains("name") && t["name"].is_string())
+        list += (list.empty() ? "" : ", ") + t["name"].get<std::string>();
+    }
+    if (!list.empty()) facts.emplace_back("templates", list);
+  }
+  if (m.contains("seed") && m["seed"].is_number()) facts.emplace_back("seed", m["seed"].dump());
+  if (m.contains("field_mode") && m["field_mode"].is_string())
+    facts.emplace_back("field mode", m["field_mode"].get<std::string>());
+  return facts;
+}
+
+void report(const AnalysisArgs& a, const CommonOptions& common, std::size_t neighbours) {
+  const DatasetFolder ds = scenes::readDatasetFolder(a.dataset);
+  const fs::path file = a.output.empty() ? fs::path(a.dataset) / "report.html" : fs::path(a.output);
+  analysis::ReportInput in;
+  // "ds/" normalises to "ds/" with an empty filename: the folder's own name is wanted.
+  const fs::path dir = fs::absolute(ds.dir).lexically_normal();
+  in.title = (dir.has_filename() ? dir : dir.parent_path()).filename().string();
+  in.facts = manifestFacts(ds, in.title);
+  std::string weights;
+  if (!useD2(a)) {
+    const auto w = resolveWeights(a);
+    for (int i = 0; i < landscape::kAttributeCount; ++i) {
+      weights += (i ? ", " : "") + std::string(landscape::attributeName(landscape::Attribute(i))) +
+                 " " + num(w.w[i]);
+    }
+  }
+  in.facts.emplace_back("descriptor",
+                        a.descriptor + (weights.empty() ? "" : " (weights " + weights + ")"));
+  for (std::size_t i = 0; i < ds.items.size(); ++i) {
+    in.items.push_back({ds.items[i], ds.labels[i], ds.signatures[i].parent_path() / "preview.png"});
+  }
+  for (const auto& f : ds.failed) in.failed.push_back({f.item, f.label, f.error});
+  AnalysisArgs distanceArgs = a;
+  distanceArgs.output.clear();  // -o names the page; the D2 cache stays in DATASET/analysis
+  in.distances = datasetDistances(ds, distanceArgs, common);
+  in.neighbours = neighbours;
+  writeTextAtomically(file, analysis::datasetReportHtml(in));
+  if (!common.quiet) std::printf("wrote %s (%zu items)\n", file.string().c_str(), ds.items.size());
+}
+
 void addCommon(CLI::App* cmd, AnalysisArgs& a) {
   cmd->add_option("dataset", a.dataset, "Dataset folder (docs/dataset_format.md)")->required();
   cmd->add_option("-o,--output", a.output, "Output folder (default: DATASET/analysis)");
@@ -393,6 +454,21 @@ void registerAnalysisCommands(CommandSet& commands) {
   addCommon(p, *pa);
   p->add_option("--neighbours", pa->neighbours, "References that vote on the label")
       ->check(CLI::Range(1, 1000000));
+
+  auto wa = std::make_shared<AnalysisArgs>();
+  CLI::App* w = commands.add(
+      "report",
+      "One self-contained HTML page of a dataset: previews, labels, nearest neighbours, "
+      "embedding, distances, PR curves",
+      [wa, &commands] { report(*wa, commands.common(), wa->k); });
+  w->add_option("dataset", wa->dataset, "Dataset folder (docs/dataset_format.md)")->required();
+  w->add_option("-o,--output", wa->output, "The page (default: DATASET/report.html)");
+  w->add_option("--weights", wa->weights, "Attribute weights, as for retrieve");
+  w->add_option("--weights-file", wa->weights_file, "weights.json written by --fit-weights");
+  w->add_option("--descriptor", wa->descriptor, "signature (default) or d2 (geometry baseline)");
+  w->add_option("-k", wa->k, "Nearest neighbours listed per item")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
 }
 
 }  // namespace il::apps

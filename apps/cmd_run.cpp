@@ -221,9 +221,17 @@ void inspectFile(const std::string& file) {
   std::printf("animation %s\n", file.c_str());
   std::printf("  joints            %zu\n", model.skeleton.joints.size());
   printTopology(model.bind_mesh);
-  printBounds(
-      model.bind_mesh,
-      "at the bind pose (file units, y up by default: a scene's \"up\" and \"units\" convert)");
+  // What a scene's "units": "auto" and "up": "auto" (the defaults) will take.
+  if (model.file_metres_per_unit > 0.0) {
+    std::printf("  units             %.6g m per file unit (the file's own)\n",
+                model.file_metres_per_unit);
+  } else {
+    std::printf("  units             not recorded by the format: metres\n");
+  }
+  std::printf("  up axis           +%c (%s)\n", model.file_up_axis ? model.file_up_axis : 'y',
+              model.file_up_axis ? "the file's own" : "not recorded by the format: y");
+  printBounds(model.bind_mesh,
+              "at the bind pose (file units and axes; a scene turns them to metres, z up)");
   std::printf("  clips             %zu\n", model.clips.size());
   for (std::size_t k = 0; k < model.clips.size(); ++k) {
     const auto& c = model.clips[k];

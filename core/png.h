@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// @brief 8-bit RGB images written as PNG.
+/// @brief 8-bit RGB images, written as and read from PNG.
 
 #include <cstdint>
 #include <filesystem>
@@ -27,5 +27,16 @@ std::string encodePng(const RgbImage& image);
 
 /// @brief Writes `image` as PNG, atomically. @throw IoError naming the file.
 void writePng(const std::filesystem::path& path, const RgbImage& image);
+
+/// @brief The image of a PNG file's bytes: 8-bit grey, grey + alpha, RGB or RGBA, not
+/// interlaced, any of the five row filters (what the project and most tools write). Alpha
+/// is composited on white.
+/// @throw DataError naming `source` for anything else: not a PNG, a truncated or corrupt
+///        stream, another bit depth, a palette, interlacing.
+RgbImage decodePng(const std::string& bytes, const std::string& source);
+
+/// @brief `image` shrunk by the smallest whole factor that makes it at most `maxWidth`
+/// wide, each pixel the mean of its block (a copy when it is narrow enough already).
+RgbImage shrinkToWidth(const RgbImage& image, int maxWidth);
 
 }  // namespace il

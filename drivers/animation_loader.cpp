@@ -9,6 +9,7 @@
 
 #include <assimp/Importer.hpp>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <unordered_map>
@@ -311,6 +312,33 @@ class SceneConverter {
   std::vector<char> referenceSet_;  // joint already carries an inverse bind
 };
 
+/// FBX files record their unit (UnitScaleFactor: centimetres per unit) and up axis
+/// (UpAxis 0/1/2 = x/y/z, UpAxisSign) in GlobalSettings, which Assimp hands over as scene
+/// metadata without applying them. Other formats leave both 0 (see SkinnedModel).
+void readFileFrame(const aiScene& scene, const std::string& path, SkinnedModel& model) {
+  const aiMetadata* meta = scene.mMetaData;
+  if (meta == nullptr) return;
+  double unitScale = 0.0;
+  float unitScaleFloat = 0.0f;
+  if (meta->Get("UnitScaleFactor", unitScale) || meta->Get("UnitScaleFactor", unitScaleFloat)) {
+    if (unitScale == 0.0) unitScale = unitScaleFloat;
+    if (!std::isfinite(unitScale) || unitScale <= 0.0)
+      throw DataError(path + ": UnitScaleFactor is " + std::to_string(unitScale) +
+                      " (must be a positive number of centimetres)");
+    model.file_metres_per_unit = unitScale * 0.01;
+  }
+  std::int32_t axis = -1, sign = 1;
+  if (meta->Get("UpAxis", axis)) {
+    meta->Get("UpAxisSign", sign);
+    if (axis < 0 || axis > 2)
+      throw DataError(path + ": UpAxis is " + std::to_string(axis) + " (must be 0, 1 or 2)");
+    if (sign < 0)  // a file whose up is a negative axis; rare enough to ask for a rotation
+      throw DataError(path + ": its up axis is -" + std::string(1, char('x' + axis)) +
+                      " (UpAxisSign -1); give the driver \"up\" and a \"transform\" rotation");
+    model.file_up_axis = char('x' + axis);
+  }
+}
+
 }  // namespace
 
 SkinnedModel loadSkinnedModel(const std::string& path, const AnimationLoadOptions& options) {
@@ -334,7 +362,9 @@ SkinnedModel loadSkinnedModel(const std::string& path, const AnimationLoadOption
   if (scene == nullptr || scene->mRootNode == nullptr) {
     throw IoError(path + ": cannot read animation file: " + importer.GetErrorString());
   }
-  return SceneConverter(*scene, path).convert(options);
+  SkinnedModel model = SceneConverter(*scene, path).convert(options);
+  readFileFrame(*scene, path, model);
+  return model;
 }
 
 }  // namespace il::drivers

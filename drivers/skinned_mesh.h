@@ -47,7 +47,7 @@ void normalizeSkinWeights(SkinWeights& skin, const std::string& source);
 
 /// @brief A character ready to animate.
 struct SkinnedModel {
-  /// The mesh at the bind pose (mesh frame, metres as the file gives them).
+  /// The mesh at the bind pose (mesh frame, in the file's units).
   TriangleMesh bind_mesh;
   Skeleton skeleton;
   /// One entry per bind-mesh vertex.
@@ -56,6 +56,11 @@ struct SkinnedModel {
   std::vector<AnimationClip> clips;
   /// Where it came from (file path or rig name), for messages.
   std::string source;
+  /// What the file says of its own frame, where its format records it (FBX's
+  /// GlobalSettings: UnitScaleFactor and UpAxis); 0 where it does not. Assimp already
+  /// brings Collada to metres and +y up, and glTF is metres and +y up by specification.
+  double file_metres_per_unit = 0.0;
+  char file_up_axis = 0;  ///< 'x', 'y' or 'z' (the positive axis), or 0
 
   /// @brief Validates mesh, skeleton, weights and every clip.
   /// @throw DataError naming `source` and what is wrong.

@@ -34,7 +34,10 @@ DatasetFolder readDatasetFolder(const fs::path& dir) {
     const std::string status = text("status");
     const std::string item = text("item");
     if (status == "failed") {
-      ++ds.failed;
+      auto optional = [&](const char* key) {
+        return j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : std::string();
+      };
+      ds.failed.push_back({item, optional("label"), optional("error")});
       continue;
     }
     if (status != "done") {

@@ -13,6 +13,11 @@
 
 namespace il::scenes {
 
+/// An item whose line in `index.jsonl` says "failed".
+struct FailedItem {
+  std::string item, label, error;  ///< label and error "" when the line has none
+};
+
 /// @brief The done items of a dataset folder, in index order (parallel vectors).
 struct DatasetFolder {
   std::filesystem::path dir;                      ///< the folder as given
@@ -20,7 +25,7 @@ struct DatasetFolder {
   std::vector<std::string> labels;                ///< class labels, "" when unlabelled
   std::vector<std::filesystem::path> signatures;  ///< `dir / signature` of each item
   std::vector<std::filesystem::path> meshes;      ///< `dir / mesh`, empty when the line has none
-  std::size_t failed = 0;                         ///< lines with status "failed" (skipped)
+  std::vector<FailedItem> failed;                 ///< lines with status "failed", not kept above
 
   std::size_t size() const { return items.size(); }
 };

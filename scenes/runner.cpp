@@ -107,9 +107,9 @@ std::unique_ptr<drivers::MotionDriver> makeDriver(const DriverInputs& in, std::s
   }
   if (spec.type == "skinned") {
     const std::string where = scene.source.string() + ": " + path;
-    drivers::SkinnedDriverSettings settings = skinnedDriverSettings(spec);
-    settings.seed = driverSeed(in.seed, index);
     drivers::SkinnedModel model = skinnedModel(spec, in.object, where);
+    drivers::SkinnedDriverSettings settings = skinnedDriverSettings(spec, &model);
+    settings.seed = driverSeed(in.seed, index);
     try {
       return std::make_unique<drivers::SkinnedMeshDriver>(std::move(model), settings, path);
     } catch (const ConfigError& e) {

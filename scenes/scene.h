@@ -84,11 +84,14 @@ struct SkinnedSpec {
   drivers::GraspAction grasp;
   std::string clip;            ///< file: clip name; empty: clip_index
   std::size_t clip_index = 0;  ///< file: clip index when no name is given
-  std::string units = "m";     ///< file: unit of its coordinates
-  /// file: its up axis ("x", "y" or "z"), turned onto the scene's +z before `transform`.
-  /// Default y: glTF is +y up by specification, and Assimp gives Collada, FBX, .x and BVH
-  /// files in its own +y-up convention.
-  std::string up = "y";
+  /// file: unit of its coordinates (m, cm, mm, in, ft), or "auto": the file's own where its
+  /// format records one (FBX), metres otherwise (glTF by specification; Collada, which
+  /// Assimp converts).
+  std::string units = "auto";
+  /// file: its up axis ("x", "y" or "z"), turned onto the scene's +z before `transform`, or
+  /// "auto": the file's own where its format records one (FBX), y otherwise (glTF by
+  /// specification; Assimp turns Collada to +y up; BVH and .x are y up by convention).
+  std::string up = "auto";
   TransformSpec transform;    ///< placement (world from model), after the unit scale
   double speed_factor = 1.0;  ///< animation time = start + speed_factor * driver time
   std::optional<double> start_seconds, end_seconds;  ///< played range (animation time)
@@ -119,7 +122,10 @@ struct DriverSpec {
 };
 
 /// @brief Settings of a "skinned" driver (seed left at its default: the runner derives it).
-drivers::SkinnedDriverSettings skinnedDriverSettings(const DriverSpec& spec);
+/// `model` is the loaded character: "auto" units and up axis take its file frame; without
+/// it (checking a scene before loading) they count as metres and y.
+drivers::SkinnedDriverSettings skinnedDriverSettings(const DriverSpec& spec,
+                                                     const drivers::SkinnedModel* model = nullptr);
 
 /// @brief The character of a "skinned" driver: the rig with its action's clip, placed from
 /// `object` (the scene object, world frame) where the spec says so, or the loaded file.

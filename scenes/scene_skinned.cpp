@@ -25,6 +25,29 @@ using detail::readTransform;
 using detail::unitScale;
 using nlohmann::json;
 
+/// The frame of a "skinned" driver's file: its explicit `units` and `up`, or for "auto" the
+/// model's own (SkinnedModel::file_*), metres and y where there is no model or the file
+/// records none. Rigs are built in metres, +z up.
+struct FileFrame {
+  double metres_per_unit = 1.0;
+  UpAxis up = UpAxis::Y;
+};
+
+FileFrame fileFrame(const SkinnedSpec& s, const drivers::SkinnedModel* model) {
+  FileFrame f;
+  if (s.units != "auto") {
+    f.metres_per_unit = unitScale(s.units, "units");
+  } else if (model != nullptr && model->file_metres_per_unit > 0.0) {
+    f.metres_per_unit = model->file_metres_per_unit;
+  }
+  if (s.up != "auto") {
+    f.up = upAxisFromName(s.up, "up");
+  } else if (model != nullptr && model->file_up_axis != 0) {
+    f.up = upAxisFromName(std::string(1, model->file_up_axis), "up");
+  }
+  return f;
+}
+
 /// Reads an optional [x, y] key.
 void optionalXY(ObjectReader& r, const std::string& key, std::array<double, 2>& out) {
   if (!r.has(key)) {
@@ -126,9 +149,9 @@ void readSkinnedDriver(ObjectReader& r, DriverSpec& d, const std::filesystem::pa
       }
     }
     r.optional("units", s.units);
-    unitScale(s.units, file + ": " + r.childPath("units"));
+    if (s.units != "auto") unitScale(s.units, file + ": " + r.childPath("units"));
     r.optional("up", s.up);
-    upAxisFromName(s.up, file + ": " + r.childPath("up"));
+    if (s.up != "auto") upAxisFromName(s.up, file + ": " + r.childPath("up"));
   } else {
     s.rig = r.required<std::string>("rig");
     const auto rigs = drivers::proceduralRigNames();
@@ -168,7 +191,8 @@ void readSkinnedDriver(ObjectReader& r, DriverSpec& d, const std::filesystem::pa
 
 }  // namespace detail
 
-drivers::SkinnedDriverSettings skinnedDriverSettings(const DriverSpec& spec) {
+drivers::SkinnedDriverSettings skinnedDriverSettings(const DriverSpec& spec,
+                                                     const drivers::SkinnedModel* model) {
   const SkinnedSpec& s = spec.skinned;
   drivers::SkinnedDriverSettings out;
   out.clip = s.clip;
@@ -178,10 +202,11 @@ drivers::SkinnedDriverSettings skinnedDriverSettings(const DriverSpec& spec) {
   out.end_seconds = s.end_seconds;
   out.world_from_model = s.transform.matrix();
   if (!s.rig.empty()) {
-    out.world_from_model.scale(static_cast<float>(unitScale(s.units, "units")));
+    out.world_from_model.scale(static_cast<float>(fileFrame(s, nullptr).metres_per_unit));
   } else {  // a file: its units to metres and its up axis to +z, then the placement
-    out.world_from_model.rotate(upRotation(upAxisFromName(s.up, "up")).cast<float>());
-    out.world_from_model.scale(static_cast<float>(unitScale(s.units, "units")));
+    const FileFrame frame = fileFrame(s, model);
+    out.world_from_model.rotate(upRotation(frame.up).cast<float>());
+    out.world_from_model.scale(static_cast<float>(frame.metres_per_unit));
   }
   out.particle_count = spec.particle_count;
   out.bilateral = s.bilateral;

@@ -5,6 +5,9 @@ export DEBIAN_FRONTEND=noninteractive
 SUDO=""
 [ "$(id -u)" -eq 0 ] || SUDO="sudo"
 $SUDO apt-get update -qq
+# chromium and paraview are for the test suite only: Chromium renders `landscape report`'s
+# page (tests/report_browser_test.sh), ParaView's pvpython opens every VTK output
+# (tests/paraview_test.sh).
 $SUDO apt-get install -y -qq \
   build-essential cmake ninja-build pkg-config git \
   libeigen3-dev libtbb-dev libopenvdb-dev libboost-iostreams-dev libblosc-dev zlib1g-dev \
@@ -12,5 +15,6 @@ $SUDO apt-get install -y -qq \
   clang libclang-rt-dev \
   nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev \
   assimp-testmodels \
-  python3 python3-dev python3-numpy python3-pytest python3-matplotlib pybind11-dev >/dev/null
+  python3 python3-dev python3-numpy python3-pytest python3-matplotlib pybind11-dev \
+  chromium paraview >/dev/null
 echo "setup: dependencies installed"

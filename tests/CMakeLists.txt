@@ -55,6 +55,19 @@ add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:
                           ${CMAKE_CURRENT_BINARY_DIR}/output/cli)
 set_tests_properties(cli PROPERTIES TIMEOUT 300)
 
+# The dataset page rendered in headless Chromium (skipped, exit 77, where there is none).
+add_test(NAME report_browser
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test.sh $<TARGET_FILE:landscape>
+                 ${CMAKE_CURRENT_BINARY_DIR}/output/report_browser)
+set_tests_properties(report_browser PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+
+# Every VTK output and frame collection opened by Debian's ParaView (pvpython; skipped, exit
+# 77, where there is none).
+add_test(NAME paraview_outputs
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/paraview_test.sh $<TARGET_FILE:landscape>
+                 ${CMAKE_CURRENT_BINARY_DIR}/output/paraview)
+set_tests_properties(paraview_outputs PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+
 # Consumers of the library as users build them (docs/embedding.md): examples/consumer
 # against the installed package, and an add_subdirectory() project that links il::landscape
 # alone (it builds core and landscape again in its own tree: a few minutes).

@@ -124,7 +124,7 @@ printf '{"object": {"mesh": "builtin:floor"}, "drivers": [{"type": "skinned", "r
 expect_error "unknown rig action" "/drivers/0/action" run "$out/jump.json" -o "$out/x"
 
 # Ergonomics: version, the library listing, dry runs and --set overrides.
-check "--version prints the version" test "$("$bin" --version)" = "landscape 0.3.0"
+check "--version prints the version" test "$("$bin" --version)" = "landscape 0.4.0"
 "$bin" list > "$out/list.txt"
 check "list exits 0" test $? -eq 0
 check "list names pour_cup with its description" grep -q "^  pour_cup  *The default scene" "$out/list.txt"

@@ -5,6 +5,10 @@
 
 #include <zlib.h>
 
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
 #include "il/analysis/preview.h"
 #include "il/core/error.h"
 #include "il/core/png.h"
@@ -61,6 +65,80 @@ TEST(Png, RoundTripsThroughZlib) {
   EXPECT_EQ(back.height, 11);
   EXPECT_EQ(back.pixels, image.pixels);
   EXPECT_THROW(encodePng(RgbImage()), ConfigError);
+}
+
+std::string fixture(const std::string& name) {
+  std::ifstream in(std::filesystem::path(IL_SOURCE_DIR) / "tests/data/png" / name,
+                   std::ios::binary);
+  EXPECT_TRUE(in) << name;
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Fixtures from tests/data/png/make_fixtures.py: rows filtered with each of the five filter
+// types, the image data split over two IDAT chunks, and Pillow's reading as the truth.
+TEST(PngDecode, ReadsEveryFilterAndColourType) {
+  struct Case {
+    const char* name;
+    int width, height, channels;
+  };
+  for (const Case c : {Case{"rgb_filters", 13, 10, 3}, Case{"rgba_filters", 9, 7, 4},
+                       Case{"grey_filters", 6, 5, 1}, Case{"grey_alpha_filters", 5, 5, 2}}) {
+    SCOPED_TRACE(c.name);
+    const RgbImage image = decodePng(fixture(std::string(c.name) + ".png"), c.name);
+    const std::string raw = fixture(std::string(c.name) + ".raw");
+    ASSERT_EQ(image.width, c.width);
+    ASSERT_EQ(image.height, c.height);
+    for (int p = 0; p < c.width * c.height; ++p) {
+      const auto* s = reinterpret_cast<const std::uint8_t*>(raw.data()) + p * c.channels;
+      const int alpha = c.channels % 2 == 0 ? s[c.channels - 1] : 255;
+      for (int k = 0; k < 3; ++k) {
+        const int v = c.channels <= 2 ? s[0] : s[k];
+        // Over white: v where opaque, 255 where transparent, in between by alpha.
+        const double expected = (v * alpha + 255.0 * (255 - alpha)) / 255.0;
+        EXPECT_NEAR(image.pixels[3 * p + k], expected, 0.51) << "pixel " << p << " channel " << k;
+      }
+    }
+  }
+}
+
+TEST(PngDecode, RoundTripsWhatEncodePngWrites) {
+  RgbImage image(21, 8, 0, 0, 0);
+  for (std::size_t i = 0; i < image.pixels.size(); ++i) image.pixels[i] = std::uint8_t(i * 13);
+  EXPECT_EQ(decodePng(encodePng(image), "x").pixels, image.pixels);
+}
+
+TEST(PngDecode, RejectsWhatItCannotRead) {
+  const std::string good = fixture("rgb_filters.png");
+  EXPECT_THROW(decodePng("GIF89a", "a.gif"), DataError);
+  EXPECT_THROW(decodePng(good.substr(0, good.size() - 20), "cut.png"), DataError);
+  EXPECT_THROW(decodePng(fixture("palette.png"), "palette.png"), DataError);
+  std::string badCrc = good;
+  badCrc[20] ^= 1;  // inside IHDR's data
+  EXPECT_THROW(decodePng(badCrc, "crc.png"), DataError);
+  // Interlaced: the IHDR flag set and its CRC made right again.
+  std::string interlaced = good;
+  interlaced[28] = 1;
+  const std::uint32_t crc = crc32(0, reinterpret_cast<const Bytef*>(interlaced.data() + 12), 17);
+  for (int k = 0; k < 4; ++k) interlaced[29 + k] = char((crc >> (24 - 8 * k)) & 0xff);
+  try {
+    decodePng(interlaced, "interlaced.png");
+    ADD_FAILURE() << "interlaced image accepted";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("interlaced.png: interlaced"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(PngDecode, ShrinksByWholeFactorsAveragingBlocks) {
+  RgbImage image(8, 5, 0, 0, 0);
+  for (int y = 0; y < 5; ++y)
+    for (int x = 0; x < 8; ++x) image.at(x, y)[0] = std::uint8_t(x % 2 ? 200 : 100);
+  const RgbImage small = shrinkToWidth(image, 4);
+  ASSERT_EQ(small.width, 4);
+  ASSERT_EQ(small.height, 2);
+  EXPECT_EQ(small.at(1, 1)[0], 150);
+  EXPECT_EQ(shrinkToWidth(image, 8).pixels, image.pixels);
+  EXPECT_EQ(shrinkToWidth(image, 3).width, 2);  // factor 3
 }
 
 TriangleMesh cube(float half) {

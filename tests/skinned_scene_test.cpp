@@ -8,6 +8,7 @@
 
 #include "il/core/atomic_file.h"
 #include "il/core/error.h"
+#include "il/drivers/animation_loader.h"
 #include "il/drivers/procedural_rig.h"
 #include "il/drivers/skinned_driver.h"
 #include "il/landscape/signature.h"
@@ -167,6 +168,64 @@ TEST(SkinnedScene, AnimationFilesAreYUpByDefaultAndTurnedOntoZ) {
   const std::string bad =
       parseError(sceneWith(R"({ "type": "skinned", "file": ")" + gltf + R"(", "up": "w" })"));
   EXPECT_NE(bad.find("/drivers/0/up"), std::string::npos) << bad;
+}
+
+// FBX records its unit and up axis; "auto" (the default) takes them, explicit values win.
+// embedded_ascii/box.FBX is a 1.2 m box standing on z = 0 in a z-up, metre file
+// (UnitScaleFactor 100 cm); edited copies say inches and y up, or a negative up axis.
+TEST(SkinnedScene, FbxUnitsAndUpAxisComeFromTheFile) {
+  const std::string original = readFile(kModels + "FBX/embedded_ascii/box.FBX");
+  const auto edited = [&](const std::string& name, std::string text) {
+    std::filesystem::create_directories(kDir);
+    writeTextAtomically(kDir / name, text);
+    return (kDir / name).string();
+  };
+  const auto replaced = [](std::string text, const std::string& from, const std::string& to) {
+    const auto at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return text.replace(at, from.size(), to);
+  };
+  // World position of the model point p under the driver's settings for `keys`.
+  const auto place = [&](const std::string& file, const std::string& keys, const Vec3f& p) {
+    const Scene s =
+        parseScene(sceneWith(R"({ "type": "skinned", "file": ")" + file + "\"" + keys + " }"),
+                   kDir / "fbx.json");
+    const drivers::SkinnedModel model = drivers::loadSkinnedModel(file);
+    return Vec3f(skinnedDriverSettings(s.drivers[0], &model).world_from_model * p);
+  };
+  const std::string zUpMetres = kModels + "FBX/embedded_ascii/box.FBX";
+  const Vec3f top(0.6f, 0.0f, 1.2f);  // a corner of the box's top, in the file
+  EXPECT_LT((place(zUpMetres, "", top) - top).norm(), 1e-6f);  // already metres, z up
+  EXPECT_LT((place(zUpMetres, R"(, "units": "cm")", top) - 0.01f * top).norm(), 1e-6f);
+  // y up: +90 degrees about x takes (x, y, z) to (x, -z, y).
+  EXPECT_LT((place(zUpMetres, R"(, "up": "y")", top) - Vec3f(0.6f, -1.2f, 0.0f)).norm(), 1e-6f);
+
+  const std::string yUpInches = edited(
+      "box_in_y.fbx",
+      replaced(replaced(original, R"("UnitScaleFactor", "double", "Number", "",100)",
+                        R"("UnitScaleFactor", "double", "Number", "",2.54)"),
+               R"("UpAxis", "int", "Integer", "",2)", R"("UpAxis", "int", "Integer", "",1)"));
+  const drivers::SkinnedModel inches = drivers::loadSkinnedModel(yUpInches);
+  EXPECT_NEAR(inches.file_metres_per_unit, 0.0254, 1e-8);  // Assimp keeps a float
+  EXPECT_EQ(inches.file_up_axis, 'y');
+  EXPECT_LT((place(yUpInches, "", top) - 0.0254f * Vec3f(0.6f, -1.2f, 0.0f)).norm(), 1e-6f);
+  EXPECT_LT((place(yUpInches, R"(, "units": "m", "up": "z")", top) - top).norm(), 1e-6f);
+
+  const std::string upsideDown =
+      edited("box_down.fbx", replaced(original, R"("UpAxisSign", "int", "Integer", "",1)",
+                                      R"("UpAxisSign", "int", "Integer", "",-1)"));
+  try {
+    drivers::loadSkinnedModel(upsideDown);
+    ADD_FAILURE() << "a -z up axis was accepted";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("box_down.fbx: its up axis is -z"), std::string::npos)
+        << e.what();
+  }
+  // glTF records nothing: metres and y, as before.
+  const drivers::SkinnedModel gltf =
+      drivers::loadSkinnedModel(kModels + "glTF2/simple_skin/simple_skin.gltf");
+  EXPECT_EQ(gltf.file_metres_per_unit, 0.0);
+  EXPECT_EQ(gltf.file_up_axis, 0);
 }
 
 /// Mean particle speed of a driver over its whole run at the capture step.

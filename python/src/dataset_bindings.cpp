@@ -274,7 +274,7 @@ void bindDataset(py::module_& m) {
           "mesh_paths", [](const Dataset& d) { return pathStrings(d.folder().meshes); },
           "object.ply of each item ('' where the index names none).")
       .def_property_readonly(
-          "failed", [](const Dataset& d) { return d.folder().failed; },
+          "failed", [](const Dataset& d) { return d.folder().failed.size(); },
           "Items whose run failed (not in items).")
       .def_property_readonly("signatures",
                              [](const Dataset& d) {
