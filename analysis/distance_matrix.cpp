@@ -60,19 +60,31 @@ void DistanceMatrix::validate(const std::string& source) const {
 }
 
 DistanceMatrix pairwiseDistances(std::size_t n,
-                                 const std::function<double(std::size_t, std::size_t)>& dist) {
+                                 const std::function<double(std::size_t, std::size_t)>& dist,
+                                 const ProgressFn& progress) {
   DistanceMatrix m(n);
   // Row i owns the pairs (i, j > i); each entry and its mirror are written by one task only.
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1),
-                    [&](const tbb::blocked_range<std::size_t>& r) {
-                      for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                        for (std::size_t j = i + 1; j < n; ++j) {
-                          const double d = dist(i, j);
-                          m(i, j) = d;
-                          m(j, i) = d;
+  // Rows go in about 32 bands of equal pair counts, each band in parallel, so that progress
+  // is reported between bands from this thread.
+  const std::size_t total = n * (n - (n > 0 ? 1 : 0)) / 2;
+  std::size_t done = 0, row = 0;
+  while (row < n) {
+    std::size_t end = row, pairs = 0;
+    while (end < n && (pairs == 0 || pairs < total / 32)) pairs += n - 1 - end++;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(row, end, 1),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                          for (std::size_t j = i + 1; j < n; ++j) {
+                            const double d = dist(i, j);
+                            m(i, j) = d;
+                            m(j, i) = d;
+                          }
                         }
-                      }
-                    });
+                      });
+    done += pairs;
+    row = end;
+    report(progress, "distances", total ? double(done) / double(total) : 1.0);
+  }
   return m;
 }
 
@@ -89,21 +101,25 @@ void checkAllComparable(std::span<const landscape::Signature> signatures,
 
 DistanceMatrix signatureDistanceMatrix(std::span<const landscape::Signature> signatures,
                                        const landscape::AttributeWeights& weights, int span,
-                                       std::span<const std::string> names) {
+                                       std::span<const std::string> names,
+                                       const ProgressFn& progress) {
   checkAllComparable(signatures, names);
   weights.validate();
   const int k = checkedSpan(signatures, span);
   // landscape::distance checks comparability per call; done once above, so the loop
   // repeats only its arithmetic (same order: bit-identical results).
-  return pairwiseDistances(signatures.size(), [&](std::size_t i, std::size_t j) {
-    const landscape::SpanHistograms& a = signatures[i].spans[k];
-    const landscape::SpanHistograms& b = signatures[j].spans[k];
-    double sum = 0.0;
-    for (int t = 0; t < landscape::kAttributeCount; ++t) {
-      sum += weights.w[t] * landscape::bhattacharyyaDistance(a.histograms[t], b.histograms[t]);
-    }
-    return sum / landscape::kAttributeCount;
-  });
+  return pairwiseDistances(
+      signatures.size(),
+      [&](std::size_t i, std::size_t j) {
+        const landscape::SpanHistograms& a = signatures[i].spans[k];
+        const landscape::SpanHistograms& b = signatures[j].spans[k];
+        double sum = 0.0;
+        for (int t = 0; t < landscape::kAttributeCount; ++t) {
+          sum += weights.w[t] * landscape::bhattacharyyaDistance(a.histograms[t], b.histograms[t]);
+        }
+        return sum / landscape::kAttributeCount;
+      },
+      progress);
 }
 
 std::array<DistanceMatrix, landscape::kAttributeCount> attributeDistanceMatrices(

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "il/core/progress.h"
 #include "il/landscape/signature.h"
 
 namespace il::analysis {
@@ -44,8 +45,10 @@ class DistanceMatrix {
 
 /// @brief d(i, j) = dist(i, j) for i < j, mirrored; dist is called once per unordered pair,
 /// in parallel (it must be thread-safe and must not throw; throw beforehand instead).
+/// `progress` hears stage "distances" about 32 times, from the calling thread.
 DistanceMatrix pairwiseDistances(std::size_t n,
-                                 const std::function<double(std::size_t, std::size_t)>& dist);
+                                 const std::function<double(std::size_t, std::size_t)>& dist,
+                                 const ProgressFn& progress = {});
 
 /// @brief Checks that all signatures can be compared with each other.
 /// @param names item names for the message (may be empty: indices are named then).
@@ -58,7 +61,8 @@ void checkAllComparable(std::span<const landscape::Signature> signatures,
 /// @throw IncompatibleError (see checkAllComparable); ConfigError for a bad span or weights.
 DistanceMatrix signatureDistanceMatrix(std::span<const landscape::Signature> signatures,
                                        const landscape::AttributeWeights& weights = {},
-                                       int span = -1, std::span<const std::string> names = {});
+                                       int span = -1, std::span<const std::string> names = {},
+                                       const ProgressFn& progress = {});
 
 /// @brief One matrix per attribute a of the plain Bhattacharyya distances D_B(h_a, k_a).
 ///

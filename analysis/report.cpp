@@ -114,7 +114,7 @@ void ReportInput::validate() const {
   if (thumbnail_width <= 0) throw ConfigError("report: thumbnail_width must be positive");
 }
 
-std::string datasetReportHtml(const ReportInput& in) {
+std::string datasetReportHtml(const ReportInput& in, const ProgressFn& progress) {
   in.validate();
   const std::size_t n = in.items.size();
   std::vector<std::string> names, labels;
@@ -220,6 +220,7 @@ std::string datasetReportHtml(const ReportInput& in) {
            << labelText(in.items[nb.index].label) << ", " << fixed(nb.distance, "%.4g") << ")</li>";
     }
     html << "</ol></td></tr>\n";
+    report(progress, "thumbnails", double(i + 1) / double(n));
   }
   html << "</table>\n";
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "il/analysis/distance_matrix.h"
+#include "il/core/progress.h"
 
 namespace il::analysis {
 
@@ -46,6 +47,7 @@ struct ReportInput {
 /// Retrieval figures and class ratios appear when the labels name two classes or more
 /// (the page says why not otherwise). A preview that is missing or unreadable shows as a
 /// note in its item's row, not an error: the rest of the page is still worth having.
-std::string datasetReportHtml(const ReportInput& in);
+/// `progress` hears stage "thumbnails" after each item's preview.
+std::string datasetReportHtml(const ReportInput& in, const ProgressFn& progress = {});
 
 }  // namespace il::analysis

@@ -43,7 +43,8 @@ analysis::D2Options d2Options(const CommonOptions& common) {
 /// D2 of each item's object.ply, cached in OUT/d2_cache/<item>.d2.json; a cache entry is
 /// reused only when the mesh bytes (hash) and every D2 option match.
 std::vector<analysis::ShapeDistribution> readD2(const DatasetFolder& ds, const fs::path& out,
-                                                const analysis::D2Options& options) {
+                                                const analysis::D2Options& options,
+                                                const ProgressFn& progress) {
   std::vector<analysis::ShapeDistribution> d2;
   for (std::size_t i = 0; i < ds.items.size(); ++i) {
     if (ds.meshes[i].empty()) {
@@ -68,6 +69,7 @@ std::vector<analysis::ShapeDistribution> readD2(const DatasetFolder& ds, const f
     }
     d2.push_back(analysis::computeD2(loadMesh(ds.meshes[i]), options));
     writeTextAtomically(cache, analysis::shapeDistributionToJson(d2.back(), hash));
+    report(progress, "D2 shape distributions", double(i + 1) / double(ds.items.size()));
   }
   return d2;
 }
@@ -122,14 +124,15 @@ bool useD2(const AnalysisArgs& a) {
 /// The distance matrix of the chosen descriptor over the dataset's items.
 DistanceMatrix datasetDistances(const DatasetFolder& ds, const AnalysisArgs& a,
                                 const CommonOptions& common) {
+  const ProgressFn progress = makeProgressPrinter(common.quiet);
   if (useD2(a)) {
-    const auto d2 = readD2(ds, outputDir(a), d2Options(common));
-    return analysis::pairwiseDistances(d2.size(), [&](std::size_t i, std::size_t j) {
-      return analysis::d2Distance(d2[i], d2[j]);
-    });
+    const auto d2 = readD2(ds, outputDir(a), d2Options(common), progress);
+    return analysis::pairwiseDistances(
+        d2.size(), [&](std::size_t i, std::size_t j) { return analysis::d2Distance(d2[i], d2[j]); },
+        progress);
   }
-  const auto sigs = scenes::readDatasetSignatures(ds);
-  return analysis::signatureDistanceMatrix(sigs, resolveWeights(a), -1, ds.items);
+  const auto sigs = scenes::readDatasetSignatures(ds, progress);
+  return analysis::signatureDistanceMatrix(sigs, resolveWeights(a), -1, ds.items, progress);
 }
 
 void printQuery(const DatasetFolder& ds, const AnalysisArgs& a, const CommonOptions& common) {
@@ -142,13 +145,13 @@ void printQuery(const DatasetFolder& ds, const AnalysisArgs& a, const CommonOpti
   }
   std::vector<double> d(ds.items.size());
   if (useD2(a)) {
-    const auto d2 = readD2(ds, outputDir(a), d2Options(common));
+    const auto d2 = readD2(ds, outputDir(a), d2Options(common), makeProgressPrinter(common.quiet));
     const auto q = self != static_cast<std::size_t>(-1)
                        ? d2[self]
                        : analysis::computeD2(loadMesh(a.query), d2Options(common));
     for (std::size_t j = 0; j < d.size(); ++j) d[j] = analysis::d2Distance(q, d2[j]);
   } else {
-    const auto sigs = scenes::readDatasetSignatures(ds);
+    const auto sigs = scenes::readDatasetSignatures(ds, makeProgressPrinter(common.quiet));
     const auto w = resolveWeights(a);
     const auto q =
         self != static_cast<std::size_t>(-1) ? sigs[self] : landscape::readSignature(a.query);
@@ -171,7 +174,7 @@ void printQuery(const DatasetFolder& ds, const AnalysisArgs& a, const CommonOpti
 
 void fitWeights(const DatasetFolder& ds, const AnalysisArgs& a, const CommonOptions& common) {
   if (useD2(a)) throw ConfigError("--fit-weights applies to signatures, not to --descriptor d2");
-  const auto sigs = scenes::readDatasetSignatures(ds);
+  const auto sigs = scenes::readDatasetSignatures(ds, makeProgressPrinter(common.quiet));
   analysis::WeightFitOptions o;
   o.train_fraction = a.train_fraction;
   o.seed = common.seed.value_or(1);
@@ -328,7 +331,7 @@ void predict(const AnalysisArgs& a, const CommonOptions& common) {
   const DatasetFolder ds = scenes::readDatasetFolder(a.dataset);
   requireClasses(ds, "prediction");
   const fs::path out = outputDir(a);
-  const auto sigs = scenes::readDatasetSignatures(ds);
+  const auto sigs = scenes::readDatasetSignatures(ds, makeProgressPrinter(common.quiet));
   analysis::PredictionOptions o;
   o.weights = resolveWeights(a);
   o.neighbours = a.neighbours;
@@ -413,8 +416,8 @@ void report(const AnalysisArgs& a, const CommonOptions& common, std::size_t neig
   distanceArgs.output.clear();  // -o names the page; the D2 cache stays in DATASET/analysis
   in.distances = datasetDistances(ds, distanceArgs, common);
   in.neighbours = neighbours;
-  writeTextAtomically(file, analysis::datasetReportHtml(in));
-  if (!common.quiet) std::printf("wrote %s (%zu items)\n", file.string().c_str(), ds.items.size());
+  writeTextAtomically(file, analysis::datasetReportHtml(in, makeProgressPrinter(common.quiet)));
+  std::printf("wrote %s (%zu items)\n", file.string().c_str(), ds.items.size());
 }
 
 void addCommon(CLI::App* cmd, AnalysisArgs& a) {

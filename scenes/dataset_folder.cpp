@@ -57,10 +57,14 @@ DatasetFolder readDatasetFolder(const fs::path& dir) {
   return ds;
 }
 
-std::vector<landscape::Signature> readDatasetSignatures(const DatasetFolder& folder) {
+std::vector<landscape::Signature> readDatasetSignatures(const DatasetFolder& folder,
+                                                        const ProgressFn& progress) {
   std::vector<landscape::Signature> sigs;
   sigs.reserve(folder.items.size());
-  for (const auto& p : folder.signatures) sigs.push_back(landscape::readSignature(p));
+  for (const auto& p : folder.signatures) {
+    sigs.push_back(landscape::readSignature(p));
+    report(progress, "reading signatures", double(sigs.size()) / double(folder.items.size()));
+  }
   return sigs;
 }
 

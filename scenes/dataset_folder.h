@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "il/core/progress.h"
 #include "il/landscape/signature.h"
 
 namespace il::scenes {
@@ -38,8 +39,10 @@ struct DatasetFolder {
 ///        DataError when no item is done.
 DatasetFolder readDatasetFolder(const std::filesystem::path& dir);
 
-/// @brief Reads the signature of every done item, in item order (landscape::readSignature).
+/// @brief Reads the signature of every done item, in item order (landscape::readSignature);
+/// `progress` hears stage "reading signatures" after each.
 /// @throw IoError naming the signature file that cannot be read.
-std::vector<landscape::Signature> readDatasetSignatures(const DatasetFolder& folder);
+std::vector<landscape::Signature> readDatasetSignatures(const DatasetFolder& folder,
+                                                        const ProgressFn& progress = {});
 
 }  // namespace il::scenes
