@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "il/apps/command.h"
+#include "il/apps/slurm.h"
 #include "il/core/error.h"
 #include "il/scenes/dataset.h"
 
@@ -22,18 +23,31 @@ struct DatasetArgs {
   std::string output;
   bool timings = false;
   bool allow_mixed_settings = false;
+  SlurmOptions slurm;
 };
 
-std::string formatSeconds(double s) {
-  char buf[32];
-  if (s < 120) {
-    std::snprintf(buf, sizeof buf, "%.1f s", s);
-  } else if (s < 7200) {
-    std::snprintf(buf, sizeof buf, "%.1f min", s / 60);
-  } else {
-    std::snprintf(buf, sizeof buf, "%.1f h", s / 3600);
-  }
-  return buf;
+/// The `dataset` command line that reproduces `a` (and --seed), for a Slurm task: the same
+/// arguments as given, so that item ids and seeds, which derive from the objects as written,
+/// are the same as in a local run (the task runs in the submitting folder).
+std::vector<std::string> taskCommand(const DatasetArgs& a, const CommonOptions& common) {
+  std::vector<std::string> c;
+  if (!a.spec.empty()) c.push_back(a.spec);
+  const auto flag = [&](const char* name, const std::string& value) {
+    if (!value.empty()) c.insert(c.end(), {name, value});
+  };
+  flag("--scene", a.scene);
+  for (const auto& o : a.objects) flag("--objects", o);
+  flag("--labels", a.labels);
+  for (const auto& v : a.variants) flag("--variants", v);
+  flag("--up", a.up);
+  flag("--fit", a.fit);
+  flag("--units", a.units);
+  flag("--field-mode", a.field_mode);
+  if (a.allow_mixed_settings) c.push_back("--allow-mixed-settings");
+  if (common.seed) flag("--seed", std::to_string(*common.seed));
+  if (a.timings) c.push_back("--timings");
+  c.push_back("-q");  // the logs hold the summary; progress lines would fill them
+  return c;
 }
 
 scenes::DatasetSpec specFromArgs(const DatasetArgs& a, const CommonOptions& common) {
@@ -126,6 +140,14 @@ void printTimings(const scenes::DatasetSummary& summary) {
 void runDatasetCommand(const DatasetArgs& args, const CommonOptions& common) {
   if (args.output.empty()) throw ConfigError("dataset: -o/--output is required");
   const scenes::DatasetSpec spec = specFromArgs(args, common);
+  if (args.slurm.tasks > 0) {
+    if (args.shard != "0/1") throw ConfigError("--slurm makes the shards itself; drop --shard");
+    // Custom driver types come along: the tasks run this very binary. --threads gives way
+    // to --cpus-per-task.
+    submitDatasetToSlurm(args.output, taskCommand(args, common), scenes::datasetItems(spec).size(),
+                         args.slurm);
+    return;
+  }
   scenes::DatasetRunOptions options;
   options.output_dir = args.output;
   options.shard = scenes::ShardSpec::parse(args.shard, "--shard");
@@ -209,6 +231,35 @@ void registerDatasetCommands(CommandSet& commands) {
                "or capture step) anyway");
   ds->add_flag("--timings", a->timings,
                "Print objects per minute and the per-stage split of the items run");
+
+  ds->add_option("--slurm", a->slurm.tasks,
+                 "Submit to Slurm as a job array of N shards plus a merge job (docs/cluster.md)")
+      ->check(CLI::Range(1, 100000));
+  ds->add_option("--cpus-per-task", a->slurm.cpus_per_task, "--slurm: CPUs (threads) per task")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1024));
+  ds->add_option("--time", a->slurm.time, "--slurm: time limit per task, e.g. 02:00:00");
+  ds->add_option("--partition", a->slurm.partition, "--slurm: partition");
+  ds->add_option("--max-resubmits", a->slurm.max_resubmits,
+                 "--slurm: rounds of resubmitting shards a task left unfinished")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100));
+  ds->add_option("--sbatch", a->slurm.sbatch_args,
+                 "--slurm: a further sbatch option, e.g. --sbatch=--account=lab (repeats)")
+      ->allow_extra_args(false);
+
+  auto st = std::make_shared<std::vector<std::string>>();
+  CLI::App* status =
+      commands.add(ds, "status", "Items done, failed and remaining per shard, and the time left",
+                   [st] { printDatasetStatus(std::vector<fs::path>(st->begin(), st->end())); });
+  status->add_option("folders", *st, "Dataset folders (a --slurm dataset, or shard folders)")
+      ->required();
+  auto fin = std::make_shared<std::string>();
+  CLI::App* finish = commands.add(
+      ds, "finish",
+      "Merge a --slurm dataset's shards, or resubmit unfinished ones (what its finish job runs)",
+      [fin] { finishSlurmDataset(*fin); });
+  finish->add_option("dataset", *fin, "The folder given to --slurm as -o")->required();
 
   auto m = std::make_shared<MergeArgs>();
   CLI::App* merge =

@@ -115,6 +115,18 @@ bool CommandSet::runChosen() const {
   return true;
 }
 
+std::string formatSeconds(double s) {
+  char buf[32];
+  if (s < 120) {
+    std::snprintf(buf, sizeof buf, "%.1f s", s);
+  } else if (s < 7200) {
+    std::snprintf(buf, sizeof buf, "%.1f min", s / 60);
+  } else {
+    std::snprintf(buf, sizeof buf, "%.1f h", s / 3600);
+  }
+  return buf;
+}
+
 ProgressFn makeProgressPrinter(bool quiet) {
   auto printer = std::make_shared<ProgressPrinter>(quiet);
   return [printer](std::string_view stage, double fraction) { (*printer)(stage, fraction); };

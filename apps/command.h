@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
@@ -53,6 +54,9 @@ class CommandSet {
 /// rewritten in place on a terminal, a line every 10 % otherwise. Quiet printers print
 /// nothing.
 ProgressFn makeProgressPrinter(bool quiet);
+
+/// A duration as people read it: "12.3 s", "4.5 min", "2.0 h".
+std::string formatSeconds(double seconds);
 
 // Registration functions, one per cmd_*.cpp.
 void registerRunCommands(CommandSet& commands);

@@ -23,6 +23,24 @@ namespace il {
 template <typename Json = nlohmann::json>
 Json parseJson(std::string_view text, const std::string& source);
 
+/// @brief The values of a JSON Lines text (one document per line, blank lines skipped), each
+/// parsed as parseJson does. @throw IoError "<source>:<line>: ..." for a bad line.
+template <typename Json = nlohmann::json>
+std::vector<Json> parseJsonLines(std::string_view text, const std::string& source) {
+  std::vector<Json> out;
+  std::size_t number = 0;
+  while (!text.empty()) {
+    const std::size_t end = text.find('\n');
+    const std::string_view line = text.substr(0, end);
+    ++number;
+    if (line.find_first_not_of(" \t\r") != std::string_view::npos)
+      out.push_back(parseJson<Json>(line, source + ":" + std::to_string(number)));
+    if (end == std::string_view::npos) break;
+    text.remove_prefix(end + 1);
+  }
+  return out;
+}
+
 /// @brief What a document of this project is, by its keys, for the message a file of the
 /// wrong kind gets: "a scene" (drivers), "a dataset spec" (template), "a signature" (its
 /// format name); "" for anything else.

@@ -138,17 +138,8 @@ Json readJson(const fs::path& path) {
 }
 
 std::vector<Json> readJsonLines(const fs::path& path) {
-  std::vector<Json> out;
-  if (!fs::exists(path)) return out;
-  std::istringstream in(readFile(path));
-  std::string line;
-  std::size_t n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    if (line.empty()) continue;
-    out.push_back(parseJson<Json>(line, path.string() + ":" + std::to_string(n)));
-  }
-  return out;
+  if (!fs::exists(path)) return {};
+  return parseJsonLines<Json>(readFile(path), path.string());
 }
 
 void writeJsonLines(const fs::path& path, const std::vector<Json>& lines) {

@@ -68,6 +68,13 @@ add_test(NAME paraview_outputs
                  ${CMAKE_CURRENT_BINARY_DIR}/output/paraview)
 set_tests_properties(paraview_outputs PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 
+# A dataset on a real single-node Slurm cluster the test starts and stops itself (skipped,
+# exit 77, where Slurm cannot run); docs/cluster.md.
+add_test(NAME slurm_dataset
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE:landscape>
+                 ${CMAKE_CURRENT_BINARY_DIR}/output/slurm)
+set_tests_properties(slurm_dataset PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+
 # Consumers of the library as users build them (docs/embedding.md): examples/consumer
 # against the installed package, and an add_subdirectory() project that links il::landscape
 # alone (it builds core and landscape again in its own tree: a few minutes).

@@ -14,6 +14,7 @@
 #include "il/core/atomic_file.h"
 #include "il/core/error.h"
 #include "il/core/folder_lock.h"
+#include "il/scenes/dataset_status.h"
 #include "il/scenes/procedural.h"
 
 namespace il::scenes {
@@ -223,6 +224,46 @@ TEST(Dataset, ResumeAfterKillMatchesUninterruptedRun) {
   EXPECT_EQ(readFile(ref / "index.jsonl"), readFile(dir / "index.jsonl"));
 }
 
+TEST(DatasetStatus, CountsWhatAShardHoldsWhileItRuns) {
+  EXPECT_EQ(shardItemCount(6, 0, 4), 2u);  // ordinals 0, 4
+  EXPECT_EQ(shardItemCount(6, 3, 4), 1u);  // 3
+  EXPECT_EQ(shardItemCount(2, 3, 4), 0u);
+  EXPECT_EQ(shardItemCount(7, 0, 1), 7u);
+  const DatasetSpec spec = smallSpec();
+  const fs::path dir = kDir / "status";
+  fs::remove_all(dir);
+  // Not started: every item of the shard remains.
+  const ShardStatus before = readShardStatus(dir, 1, 2, 6);
+  EXPECT_EQ(before.expected, 3u);
+  EXPECT_EQ(before.remaining(), 3u);
+  EXPECT_FALSE(before.writer);
+  EXPECT_THROW(readShardStatus(dir), IoError);  // no dataset.json to describe it
+  // Killed after one item of shard 1/2: one done and timed, two remaining.
+  struct Killed {};
+  EXPECT_THROW(run(spec, dir, ShardSpec{1, 2},
+                   [](const ItemRecord&, std::size_t finished, std::size_t) {
+                     if (finished == 1) throw Killed{};
+                   }),
+               Killed);
+  ShardStatus mid = readShardStatus(dir);
+  EXPECT_EQ(mid.index, 1u);
+  EXPECT_EQ(mid.count, 2u);
+  EXPECT_EQ(mid.done, 1u);
+  EXPECT_EQ(mid.remaining(), 2u);
+  EXPECT_EQ(mid.items_timed, 1u);
+  EXPECT_GT(meanItemSeconds({mid}), 0.0);
+  EXPECT_THROW(readShardStatus(dir, 0, 2, 6), ConfigError);  // it is shard 1, not 0
+  EXPECT_THROW(readShardStatus(dir, 1, 2, 7), ConfigError);  // of 6 items, not 7
+  {
+    const FolderLock lock(dir, "test writer");
+    ASSERT_TRUE(readShardStatus(dir).writer);
+    EXPECT_NE(readShardStatus(dir).writer->find("test writer"), std::string::npos);
+  }
+  run(spec, dir, ShardSpec{1, 2});
+  EXPECT_TRUE(readShardStatus(dir).complete());
+  EXPECT_EQ(readShardStatus(dir).done, 3u);
+}
+
 TEST(Dataset, MergeOfShardsEqualsUnshardedRun) {
   const fs::path& ref = referenceRun();
   const DatasetSpec spec = smallSpec();
@@ -316,6 +357,11 @@ TEST(Dataset, MissingAndBrokenObjectsAreFailedItems) {
   const std::string index = readFile(dir / "index.jsonl");
   EXPECT_EQ(std::count(index.begin(), index.end(), '\n'), 6);
   EXPECT_NE(index.find("\"status\":\"failed\",\"error\":"), std::string::npos);
+  const ShardStatus status = readShardStatus(dir);  // what `dataset status` lists
+  EXPECT_EQ(status.done, 2u);
+  ASSERT_EQ(status.failures.size(), 4u);
+  EXPECT_EQ(status.failures[0].first, s.records[1].item);
+  EXPECT_EQ(status.failures[0].second, s.records[1].error);
 }
 
 TEST(Dataset, SpecFileWithGlobLabelsAndVariantGenerators) {
