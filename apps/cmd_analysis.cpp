@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -13,6 +14,7 @@
 #include "il/analysis/analysis_plots.h"
 #include "il/analysis/distance_matrix.h"
 #include "il/analysis/embedding.h"
+#include "il/analysis/light_field.h"
 #include "il/analysis/prediction.h"
 #include "il/analysis/report.h"
 #include "il/analysis/retrieval.h"
@@ -40,38 +42,71 @@ analysis::D2Options d2Options(const CommonOptions& common) {
   return o;
 }
 
-/// D2 of each item's object.ply, cached in OUT/d2_cache/<item>.d2.json; a cache entry is
-/// reused only when the mesh bytes (hash) and every D2 option match.
-std::vector<analysis::ShapeDistribution> readD2(const DatasetFolder& ds, const fs::path& out,
-                                                const analysis::D2Options& options,
-                                                const ProgressFn& progress) {
-  std::vector<analysis::ShapeDistribution> d2;
+analysis::LfdOptions lfdOptions(const CommonOptions& common) {
+  analysis::LfdOptions o;
+  if (common.seed) o.seed = *common.seed;
+  return o;
+}
+
+/// A geometry descriptor of each item's object.ply, cached in OUT/<kind>_cache/<item>.<kind>.json;
+/// an entry is reused only when the mesh bytes (hash) and the options match (`reuse`).
+template <typename Descriptor, typename Compute, typename Load, typename Save>
+std::vector<Descriptor> cachedDescriptors(const DatasetFolder& ds, const fs::path& out,
+                                          const std::string& kind, Compute compute, Load load,
+                                          Save save, const ProgressFn& progress) {
+  std::vector<Descriptor> all;
   for (std::size_t i = 0; i < ds.items.size(); ++i) {
     if (ds.meshes[i].empty()) {
       throw IoError((ds.dir / "index.jsonl").string() + ": item \"" + ds.items[i] +
-                    "\" has no /mesh (needed by --descriptor d2)");
+                    "\" has no /mesh (needed by --descriptor " + kind + ")");
     }
     const std::string hash = Hasher().updateFile(ds.meshes[i]).hex();
-    const fs::path cache = out / "d2_cache" / (ds.items[i] + ".d2.json");
+    const fs::path cache = out / (kind + "_cache") / (ds.items[i] + "." + kind + ".json");
     if (fs::exists(cache)) {
-      std::string stored;
       try {
-        auto c = analysis::shapeDistributionFromJson(readFile(cache), cache.string(), &stored);
-        if (stored == hash && c.options.pairs == options.pairs && c.options.bins == options.bins &&
-            c.options.normalization == options.normalization && c.options.range == options.range &&
-            c.options.seed == options.seed) {
-          d2.push_back(std::move(c));
+        std::string stored;
+        if (auto d = load(readFile(cache), cache.string(), stored); d && stored == hash) {
+          all.push_back(std::move(*d));
           continue;
         }
       } catch (const IoError&) {
         // A damaged cache entry is recomputed, not an error: it is ours, not the user's.
       }
     }
-    d2.push_back(analysis::computeD2(loadMesh(ds.meshes[i]), options));
-    writeTextAtomically(cache, analysis::shapeDistributionToJson(d2.back(), hash));
-    report(progress, "D2 shape distributions", double(i + 1) / double(ds.items.size()));
+    all.push_back(compute(loadMesh(ds.meshes[i])));
+    writeTextAtomically(cache, save(all.back(), hash));
+    report(progress, kind + " descriptors", double(i + 1) / double(ds.items.size()));
   }
-  return d2;
+  return all;
+}
+
+std::vector<analysis::ShapeDistribution> readD2(const DatasetFolder& ds, const fs::path& out,
+                                                const analysis::D2Options& o,
+                                                const ProgressFn& progress) {
+  return cachedDescriptors<analysis::ShapeDistribution>(
+      ds, out, "d2", [&](const TriangleMesh& m) { return analysis::computeD2(m, o); },
+      [&](const std::string& text, const std::string& source, std::string& hash) {
+        auto c = analysis::shapeDistributionFromJson(text, source, &hash);
+        const bool same = c.options.pairs == o.pairs && c.options.bins == o.bins &&
+                          c.options.normalization == o.normalization &&
+                          c.options.range == o.range && c.options.seed == o.seed;
+        return same ? std::optional(std::move(c)) : std::nullopt;
+      },
+      analysis::shapeDistributionToJson, progress);
+}
+
+std::vector<analysis::LightFieldDescriptor> readLfd(const DatasetFolder& ds, const fs::path& out,
+                                                    const analysis::LfdOptions& o,
+                                                    const ProgressFn& progress) {
+  return cachedDescriptors<analysis::LightFieldDescriptor>(
+      ds, out, "lfd", [&](const TriangleMesh& m) { return analysis::computeLfd(m, o); },
+      [&](const std::string& text, const std::string& source, std::string& hash) {
+        auto c = analysis::lightFieldFromJson(text, source, &hash);
+        const bool same = c.options.image_size == o.image_size &&
+                          c.options.light_fields == o.light_fields && c.options.seed == o.seed;
+        return same ? std::optional(std::move(c)) : std::nullopt;
+      },
+      analysis::lightFieldToJson, progress);
 }
 
 std::string csvField(const std::string& s) {
@@ -110,26 +145,42 @@ landscape::AttributeWeights resolveWeights(const AnalysisArgs& a) {
   return w;
 }
 
-bool useD2(const AnalysisArgs& a) {
-  if (a.descriptor == "signature") return false;
-  if (a.descriptor != "d2") {
-    throw ConfigError("--descriptor must be signature or d2, got '" + a.descriptor + "'");
+enum class Descriptor { Signature, D2, Lfd };
+
+/// The --descriptor chosen; the geometry baselines take no attribute weights.
+Descriptor descriptorOf(const AnalysisArgs& a) {
+  if (a.descriptor == "signature") return Descriptor::Signature;
+  if (a.descriptor != "d2" && a.descriptor != "lfd") {
+    throw ConfigError("--descriptor must be signature, d2 or lfd, got '" + a.descriptor + "'");
   }
   if (!a.weights.empty() || !a.weights_file.empty()) {
-    throw ConfigError("--weights and --weights-file apply to signatures, not to --descriptor d2");
+    throw ConfigError("--weights and --weights-file apply to signatures, not to --descriptor " +
+                      a.descriptor);
   }
-  return true;
+  return a.descriptor == "d2" ? Descriptor::D2 : Descriptor::Lfd;
 }
 
 /// The distance matrix of the chosen descriptor over the dataset's items.
 DistanceMatrix datasetDistances(const DatasetFolder& ds, const AnalysisArgs& a,
                                 const CommonOptions& common) {
   const ProgressFn progress = makeProgressPrinter(common.quiet);
-  if (useD2(a)) {
-    const auto d2 = readD2(ds, outputDir(a), d2Options(common), progress);
-    return analysis::pairwiseDistances(
-        d2.size(), [&](std::size_t i, std::size_t j) { return analysis::d2Distance(d2[i], d2[j]); },
-        progress);
+  switch (descriptorOf(a)) {
+    case Descriptor::D2: {
+      const auto d2 = readD2(ds, outputDir(a), d2Options(common), progress);
+      return analysis::pairwiseDistances(
+          d2.size(),
+          [&](std::size_t i, std::size_t j) { return analysis::d2Distance(d2[i], d2[j]); },
+          progress);
+    }
+    case Descriptor::Lfd: {
+      const auto lfd = readLfd(ds, outputDir(a), lfdOptions(common), progress);
+      return analysis::pairwiseDistances(
+          lfd.size(),
+          [&](std::size_t i, std::size_t j) { return analysis::lfdDistance(lfd[i], lfd[j]); },
+          progress);
+    }
+    case Descriptor::Signature:
+      break;
   }
   const auto sigs = scenes::readDatasetSignatures(ds, progress);
   return analysis::signatureDistanceMatrix(sigs, resolveWeights(a), -1, ds.items, progress);
@@ -144,12 +195,20 @@ void printQuery(const DatasetFolder& ds, const AnalysisArgs& a, const CommonOpti
                       " nor a file");
   }
   std::vector<double> d(ds.items.size());
-  if (useD2(a)) {
+  const Descriptor kind = descriptorOf(a);
+  if (kind == Descriptor::D2) {
     const auto d2 = readD2(ds, outputDir(a), d2Options(common), makeProgressPrinter(common.quiet));
     const auto q = self != static_cast<std::size_t>(-1)
                        ? d2[self]
                        : analysis::computeD2(loadMesh(a.query), d2Options(common));
     for (std::size_t j = 0; j < d.size(); ++j) d[j] = analysis::d2Distance(q, d2[j]);
+  } else if (kind == Descriptor::Lfd) {
+    const auto lfd =
+        readLfd(ds, outputDir(a), lfdOptions(common), makeProgressPrinter(common.quiet));
+    const auto q = self != static_cast<std::size_t>(-1)
+                       ? lfd[self]
+                       : analysis::computeLfd(loadMesh(a.query), lfdOptions(common));
+    for (std::size_t j = 0; j < d.size(); ++j) d[j] = analysis::lfdDistance(q, lfd[j]);
   } else {
     const auto sigs = scenes::readDatasetSignatures(ds, makeProgressPrinter(common.quiet));
     const auto w = resolveWeights(a);
@@ -173,7 +232,8 @@ void printQuery(const DatasetFolder& ds, const AnalysisArgs& a, const CommonOpti
 }
 
 void fitWeights(const DatasetFolder& ds, const AnalysisArgs& a, const CommonOptions& common) {
-  if (useD2(a)) throw ConfigError("--fit-weights applies to signatures, not to --descriptor d2");
+  if (descriptorOf(a) != Descriptor::Signature)
+    throw ConfigError("--fit-weights applies to signatures, not to --descriptor " + a.descriptor);
   const auto sigs = scenes::readDatasetSignatures(ds, makeProgressPrinter(common.quiet));
   analysis::WeightFitOptions o;
   o.train_fraction = a.train_fraction;
@@ -225,9 +285,45 @@ void requireClasses(const DatasetFolder& ds, const std::string& what) {
   }
 }
 
+/// `retrieve --descriptor signature,d2,lfd`: the overall PR curve and mAP of each descriptor
+/// on one plot (the paper's retrieval figure), pr_compare.svg and pr_compare.csv.
+void compareDescriptors(const DatasetFolder& ds, const AnalysisArgs& a,
+                        const CommonOptions& common) {
+  std::vector<std::string> names;
+  std::stringstream list(a.descriptor);
+  for (std::string name; std::getline(list, name, ',');) names.push_back(name);
+  std::vector<analysis::PrCurve> curves;
+  std::ostringstream csv;
+  csv << "descriptor,recall,precision\n";
+  std::printf("%zu items, %zu classes\n", ds.items.size(),
+              std::set<std::string>(ds.labels.begin(), ds.labels.end()).size());
+  for (const std::string& name : names) {
+    AnalysisArgs one = a;
+    one.descriptor = name;
+    if (name != "signature") one.weights.clear(), one.weights_file.clear();
+    const auto r = analysis::evaluateRetrieval(datasetDistances(ds, one, common), ds.labels);
+    curves.push_back({name + " (mAP " + num(r.map) + ")", r.recall_levels, r.precision_at});
+    for (std::size_t l = 0; l < r.recall_levels.size(); ++l)
+      csv << name << "," << num(r.recall_levels[l]) << "," << num(r.precision_at[l]) << "\n";
+    std::printf("  %-10s mAP %s\n", name.c_str(), num(r.map).c_str());
+  }
+  const fs::path out = outputDir(a);
+  writeTextAtomically(out / "pr_compare.csv", csv.str());
+  analysis::writePrCurvesSvg(out / "pr_compare.svg", curves,
+                             "retrieval by descriptor: " + ds.dir.filename().string());
+  std::printf("wrote %s\n", (out / "pr_compare.svg").string().c_str());
+}
+
 void retrieve(const AnalysisArgs& a, const CommonOptions& common) {
   if (!a.query.empty() && a.fit) throw ConfigError("--query and --fit-weights exclude each other");
   const DatasetFolder ds = scenes::readDatasetFolder(a.dataset);
+  if (a.descriptor.find(',') != std::string::npos) {
+    if (!a.query.empty() || a.fit)
+      throw ConfigError(
+          "--descriptor with a list compares descriptors; drop --query and --fit-weights");
+    requireClasses(ds, "retrieval evaluation");
+    return compareDescriptors(ds, a, common);
+  }
   if (!a.query.empty()) return printQuery(ds, a, common);
   requireClasses(ds, a.fit ? "weight fitting" : "retrieval evaluation");
   if (a.fit) return fitWeights(ds, a, common);
@@ -399,7 +495,7 @@ void report(const AnalysisArgs& a, const CommonOptions& common, std::size_t neig
   in.title = (dir.has_filename() ? dir : dir.parent_path()).filename().string();
   in.facts = manifestFacts(ds, in.title);
   std::string weights;
-  if (!useD2(a)) {
+  if (descriptorOf(a) == Descriptor::Signature) {
     const auto w = resolveWeights(a);
     for (int i = 0; i < landscape::kAttributeCount; ++i) {
       weights += (i ? ", " : "") + std::string(landscape::attributeName(landscape::Attribute(i))) +
@@ -437,7 +533,8 @@ void registerAnalysisCommands(CommandSet& commands) {
       "retrieve", "Precision-recall and mAP of a dataset, nearest items of a query, or fit weights",
       [ra, &commands] { retrieve(*ra, commands.common()); });
   addCommon(r, *ra);
-  r->add_option("--descriptor", ra->descriptor, "signature (default) or d2 (geometry baseline)");
+  r->add_option("--descriptor", ra->descriptor,
+                "signature (default), d2 or lfd (geometry baselines)");
   r->add_option("--query", ra->query,
                 "An item id of the dataset, or a signature (mesh for d2) file");
   r->add_option("-k", ra->k, "Neighbours printed by --query")->check(CLI::Range(1, 1000000));
@@ -448,7 +545,8 @@ void registerAnalysisCommands(CommandSet& commands) {
   CLI::App* e = commands.add("embed", "Classical MDS, distance heat map and class distance ratios",
                              [ea, &commands] { embed(*ea, commands.common()); });
   addCommon(e, *ea);
-  e->add_option("--descriptor", ea->descriptor, "signature (default) or d2 (geometry baseline)");
+  e->add_option("--descriptor", ea->descriptor,
+                "signature (default), d2 or lfd (geometry baselines)");
 
   auto pa = std::make_shared<AnalysisArgs>();
   CLI::App* p = commands.add("predict",
@@ -468,7 +566,8 @@ void registerAnalysisCommands(CommandSet& commands) {
   w->add_option("-o,--output", wa->output, "The page (default: DATASET/report.html)");
   w->add_option("--weights", wa->weights, "Attribute weights, as for retrieve");
   w->add_option("--weights-file", wa->weights_file, "weights.json written by --fit-weights");
-  w->add_option("--descriptor", wa->descriptor, "signature (default) or d2 (geometry baseline)");
+  w->add_option("--descriptor", wa->descriptor,
+                "signature (default), d2 or lfd (geometry baselines)");
   w->add_option("-k", wa->k, "Nearest neighbours listed per item")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));

@@ -58,6 +58,8 @@ class ProgressPrinter {
                 << times(fraction, elapsed) << "\x1b[K" << std::flush;
       if (percent >= 100) std::cerr << "\n";
       lastPrinted_ = percent;
+    } else if (elapsed < 1.0 && lastPrinted_ < 0) {
+      return;  // a log gets no lines for stages that end within a second
     } else if (percent >= lastPrinted_ + 10 || (percent == 100 && lastPrinted_ != 100)) {
       std::cerr << stage << " " << percent << "%  " << times(fraction, elapsed) << "\n";
       lastPrinted_ = percent;

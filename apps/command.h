@@ -51,7 +51,8 @@ class CommandSet {
 };
 
 /// Prints stage progress on stderr with the stage's elapsed time and the time left: a bar
-/// rewritten in place on a terminal, a line every 10 % otherwise. Quiet printers print
+/// rewritten in place on a terminal, a line every 10 % otherwise (none for a stage that ends
+/// within a second). Quiet printers print
 /// nothing.
 ProgressFn makeProgressPrinter(bool quiet);
 

@@ -96,6 +96,12 @@ for f in embedding.csv embedding.svg distances.svg class_ratio.csv; do check "em
 "$bin" predict "$out/ds" -o "$out/pred" -q > /dev/null 2> "$out/err"
 check "predict exits 0" test $? -eq 0
 for f in predict.csv predict.svg; do check "predict writes $f" test -s "$out/pred/$f"; done
+"$bin" retrieve "$out/ds" --descriptor signature,d2,lfd -o "$out/cmp" -q > "$out/cmp.txt" 2> "$out/err"
+check "retrieve compares descriptors" grep -q "^  lfd  *mAP" "$out/cmp.txt"
+check "retrieve writes pr_compare.svg" grep -q "lfd (mAP" "$out/cmp/pr_compare.svg"
+check "lfd_cache written" test "$(ls "$out/cmp/lfd_cache" | wc -l)" -eq 3
+expect_error "an unknown descriptor" "signature, d2 or lfd" retrieve "$out/ds" --descriptor zernike
+expect_error "weights with lfd" "apply to signatures" embed "$out/ds" --descriptor lfd --weights dilatation=1
 expect_error "retrieve of a folder without index" "index.jsonl" retrieve "$out/sal"
 # One class only: retrieval and prediction figures would be meaningless (mAP 1), so they are
 # refused saying what is missing; the embedding is made without class ratios.
