@@ -337,13 +337,9 @@ std::string lightFieldToJson(const LightFieldDescriptor& d, const std::string& s
 LightFieldDescriptor lightFieldFromJson(const std::string& text, const std::string& source,
                                         std::string* sourceHash) {
   const nlohmann::json j = parseJson(text, source);
-  auto need = [&](const char* key) -> const nlohmann::json& {
-    if (!j.is_object() || !j.contains(key)) throw IoError(source + ": /" + key + " is required");
-    return j[key];
-  };
+  auto need = [&](const char* key) -> const nlohmann::json& { return requiredKey(j, key, source); };
   try {
-    if (need("format") != "il-lfd" || need("version") != 1)
-      throw IoError(source + ": /format must be \"il-lfd\" version 1");
+    requireFormat(j, "il-lfd", 1, source);
     LightFieldDescriptor d;
     if (sourceHash) *sourceHash = need("source_hash").get<std::string>();
     d.options.image_size = need("image_size").get<int>();

@@ -153,14 +153,9 @@ std::string shapeDistributionToJson(const ShapeDistribution& d2, const std::stri
 ShapeDistribution shapeDistributionFromJson(const std::string& text, const std::string& source,
                                             std::string* sourceHash) {
   const nlohmann::json j = parseJson(text, source);
-  auto need = [&](const char* key) -> const nlohmann::json& {
-    if (!j.is_object() || !j.contains(key)) throw IoError(source + ": /" + key + " is required");
-    return j[key];
-  };
+  auto need = [&](const char* key) -> const nlohmann::json& { return requiredKey(j, key, source); };
   try {
-    if (need("format") != "il-d2" || need("version") != 1) {
-      throw IoError(source + ": /format must be \"il-d2\" version 1");
-    }
+    requireFormat(j, "il-d2", 1, source);
     ShapeDistribution d;
     if (sourceHash) *sourceHash = need("source_hash").get<std::string>();
     d.options.pairs = need("pairs").get<std::uint64_t>();

@@ -41,6 +41,23 @@ std::vector<Json> parseJsonLines(std::string_view text, const std::string& sourc
   return out;
 }
 
+/// @brief `j[key]`. @throw IoError "<source>: /<key> is required" when `j` is not an object
+/// holding `key`.
+template <typename Json>
+const Json& requiredKey(const Json& j, const char* key, const std::string& source) {
+  if (!j.is_object() || !j.contains(key)) throw IoError(source + ": /" + key + " is required");
+  return j[key];
+}
+
+/// @brief Checks a document's `format` and `version` keys.
+/// @throw IoError "<source>: /format must be "<format>" version <version>" otherwise.
+template <typename Json>
+void requireFormat(const Json& j, const char* format, int version, const std::string& source) {
+  if (requiredKey(j, "format", source) != format || requiredKey(j, "version", source) != version)
+    throw IoError(source + ": /format must be \"" + format + "\" version " +
+                  std::to_string(version));
+}
+
 /// @brief What a document of this project is, by its keys, for the message a file of the
 /// wrong kind gets: "a scene" (drivers), "a dataset spec" (template), "a signature" (its
 /// format name); "" for anything else.
