@@ -26,6 +26,7 @@ int runCli(int argc, char** argv, const scenes::DriverRegistry& drivers) {
   registerDatasetCommands(commands);
   registerAnalysisCommands(commands);
   registerSaliencyCommands(commands);
+  registerExperimentCommands(commands);
 
   try {
     app.parse(argc, argv);

@@ -527,6 +527,14 @@ void addCommon(CLI::App* cmd, AnalysisArgs& a) {
 
 }  // namespace
 
+DistanceMatrix descriptorDistances(const DatasetFolder& ds, const std::string& descriptor,
+                                   const fs::path& cacheDir, const CommonOptions& common) {
+  AnalysisArgs a;
+  a.descriptor = descriptor;
+  a.output = cacheDir.string();
+  return datasetDistances(ds, a, common);
+}
+
 void registerAnalysisCommands(CommandSet& commands) {
   auto ra = std::make_shared<AnalysisArgs>();
   CLI::App* r = commands.add(

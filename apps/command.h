@@ -4,6 +4,7 @@
 /// subcommands with a CommandSet; main() parses, then runs the chosen one's action.
 
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <string>
@@ -13,7 +14,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include "il/analysis/distance_matrix.h"
 #include "il/core/progress.h"
+#include "il/scenes/dataset_folder.h"
 #include "il/scenes/driver_registry.h"
 
 namespace il::apps {
@@ -59,10 +62,19 @@ ProgressFn makeProgressPrinter(bool quiet);
 /// A duration as people read it: "12.3 s", "4.5 min", "2.0 h".
 std::string formatSeconds(double seconds);
 
+/// @brief The distances between a dataset's items by `descriptor`: "signature" (default
+/// weights), "d2" or "lfd" (geometry baselines, cached per item under `cacheDir` as the
+/// analysis commands do). Defined in cmd_analysis.cpp; the experiments use it too.
+analysis::DistanceMatrix descriptorDistances(const scenes::DatasetFolder& ds,
+                                             const std::string& descriptor,
+                                             const std::filesystem::path& cacheDir,
+                                             const CommonOptions& common);
+
 // Registration functions, one per cmd_*.cpp.
 void registerRunCommands(CommandSet& commands);
 void registerDatasetCommands(CommandSet& commands);
 void registerAnalysisCommands(CommandSet& commands);
 void registerSaliencyCommands(CommandSet& commands);
+void registerExperimentCommands(CommandSet& commands);
 
 }  // namespace il::apps

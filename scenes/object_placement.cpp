@@ -314,6 +314,19 @@ void orbitDrivers(std::vector<DriverSpec>& drivers, int degrees, double axis_x, 
     } else if (d.type == "skinned") {
       // A rig action's placement is derived from the object or given in the action's own
       // terms (seat, path, target); only an animation file has a plain placement transform.
+      const std::string& action = d.skinned.action;
+      if (action == "side_grasp" || action == "top_grasp") {
+        // A hand grasps from its approach azimuth around the target's vertical axis: the
+        // orbit turns that azimuth (the paper's T3: the driver moved around the object),
+        // and an explicit target turns about the orbit's axis too.
+        drivers::GraspAction& g = d.skinned.grasp;
+        g.approach_deg = std::fmod(g.approach_deg + degrees, 360.0);
+        if (!d.skinned.from_object) {
+          const Vec3d base = o.point(Vec3d(g.target_base[0], g.target_base[1], g.target_base[2]));
+          g.target_base = {base.x(), base.y(), base.z()};
+        }
+        continue;
+      }
       if (!d.skinned.rig.empty()) {
         throw ConfigError(path + ": orbit variants cannot move the skinned rig action '" +
                           d.skinned.action +

@@ -68,6 +68,12 @@ add_test(NAME paraview_outputs
                  ${CMAKE_CURRENT_BINARY_DIR}/output/paraview)
 set_tests_properties(paraview_outputs PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 
+# The paper's experiments, reduced, with bounds on their numbers (docs/paper_results.md).
+add_test(NAME experiments_reduced
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/experiments_test.sh $<TARGET_FILE:landscape>
+                 ${CMAKE_CURRENT_BINARY_DIR}/output/experiments)
+set_tests_properties(experiments_reduced PROPERTIES TIMEOUT 600)
+
 # A dataset on a real single-node Slurm cluster the test starts and stops itself (skipped,
 # exit 77, where Slurm cannot run); docs/cluster.md.
 add_test(NAME slurm_dataset

@@ -4,11 +4,7 @@
 set -u
 bin="$1"; out="$2"
 rm -rf "$out"; mkdir -p "$out"
-fail=0; passed=0
-check() {  # check NAME CONDITION...
-  local name="$1"; shift
-  if "$@"; then passed=$((passed + 1)); else echo "FAILED: $name"; fail=$((fail + 1)); fi
-}
+source "$(dirname "$0")/check_lib.sh"
 
 # A run at 1 and 2 threads writes bit-identical signature files.
 "$bin" run sweep_chair -o "$out/t1" --threads 1 -q > /dev/null 2> "$out/err"
@@ -166,5 +162,4 @@ if [ -f /usr/share/assimp/models/BVH/01_01.bvh ]; then
 fi
 expect_error "inspect of a dataset spec" "a dataset spec, not a mesh" inspect "$scenes_dir/../datasets/seating.json"
 
-echo "$passed passed, $fail failed"
-test $fail -eq 0
+finish

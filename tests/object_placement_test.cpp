@@ -180,6 +180,28 @@ TEST(OrbitDrivers, SkinnedFileMovesAndRigActionIsRefused) {
   EXPECT_THROW(orbitDrivers(b, 90, 0, 0, "test"), ConfigError);
 }
 
+// T3 for a hand: the orbit turns its approach azimuth; an explicit target turns with it.
+TEST(OrbitDrivers, GraspsTurnTheirApproach) {
+  DriverSpec hand;
+  hand.type = "skinned";
+  hand.skinned.rig = "hand";
+  hand.skinned.action = "side_grasp";
+  hand.skinned.from_object = true;
+  hand.skinned.grasp.approach_deg = 300;
+  std::vector<DriverSpec> a{hand};
+  orbitDrivers(a, 120, 0.0, 0.0, "test");
+  EXPECT_NEAR(a[0].skinned.grasp.approach_deg, 60.0, 1e-12);  // (300 + 120) mod 360
+  hand.skinned.action = "top_grasp";
+  hand.skinned.from_object = false;
+  hand.skinned.grasp.target_base = {2.0, 1.0, 0.5};
+  std::vector<DriverSpec> b{hand};
+  orbitDrivers(b, 90, 1.0, 1.0, "test");  // about the vertical axis through (1, 1)
+  EXPECT_NEAR(b[0].skinned.grasp.approach_deg, 30.0, 1e-12);
+  EXPECT_NEAR(b[0].skinned.grasp.target_base[0], 1.0, 1e-12);
+  EXPECT_NEAR(b[0].skinned.grasp.target_base[1], 2.0, 1e-12);
+  EXPECT_NEAR(b[0].skinned.grasp.target_base[2], 0.5, 1e-12);
+}
+
 TEST(ObjectPlacement, DegreesFromRotationInvertsRotationFromDegrees) {
   const std::array<double, 3> deg{20.0, -35.0, 110.0};
   const Eigen::Matrix3d r = rotationFromDegrees(deg).cast<double>().toRotationMatrix();

@@ -13,11 +13,7 @@ if [ -z "$chromium" ]; then
   exit 77
 fi
 rm -rf "$out"; mkdir -p "$out"
-fail=0; passed=0
-check() {  # check NAME CONDITION...
-  local name="$1"; shift
-  if "$@"; then passed=$((passed + 1)); else echo "FAILED: $name"; fail=$((fail + 1)); fi
-}
+source "$(dirname "$0")/check_lib.sh"
 
 echo "not a mesh" > "$out/broken.obj"
 "$bin" dataset --scene sweep_chair --objects 'builtin:chair?seed=1' --objects 'builtin:chair?seed=2' \
@@ -79,5 +75,4 @@ sed 's|</body>|<script>notDefinedAnywhere();</script></body>|' "$page" > "$out/b
 render "$out/broken_page.html" broken
 check "a broken script is caught" console_dirty broken
 
-echo "$passed passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

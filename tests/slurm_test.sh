@@ -17,11 +17,7 @@ for tool in munged slurmctld slurmd sbatch squeue scancel sinfo; do
 done
 rm -rf "$out"; mkdir -p "$out"/{munge,state,spool,logs,work}
 out="$(cd "$out" && pwd)"
-fail=0; passed=0
-check() {  # check NAME CONDITION...
-  local name="$1"; shift
-  if "$@"; then passed=$((passed + 1)); else echo "FAILED: $name"; fail=$((fail + 1)); fi
-}
+source "$(dirname "$0")/check_lib.sh"
 
 # --- the cluster ---------------------------------------------------------------------------
 cleanup() {
@@ -96,7 +92,7 @@ check "local run" test $? -eq 0
 "$bin" "${args[@]}" -o "$out/ds" --slurm 3 --cpus-per-task 1 > "$out/submit.txt" 2>&1
 check "submission exits 0 ($(cat "$out/submit.txt"))" grep -q "as array job [0-9]*" "$out/submit.txt"
 array=$(sed -n 's/.*as array job \([0-9]*\).*/\1/p' "$out/submit.txt")
-[ -n "$array" ] || { echo "$passed passed, $fail failed"; exit 1; }
+[ -n "$array" ] || { finish; exit 1; }
 check "task.sh and finish.sh written" test -x "$out/ds/slurm/task.sh" -a -x "$out/ds/slurm/finish.sh"
 
 # Cancel the first task that has finished an item of its two, while it runs.
@@ -128,5 +124,4 @@ check "items identical to the local run" diff -r -q "$out/local/items" "$out/ds/
 check "status at the end: 6 done, 0 remaining" grep -q "^6 items in 3 shards: 6 done, 0 failed, 0 remaining" "$out/status_end.txt"
 check "status names the merge" grep -q "merged into" "$out/status_end.txt"
 
-echo "$passed passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

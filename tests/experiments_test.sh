@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# `landscape experiments run all --reduced`: every experiment writes its result.md, plot and
+# CSV, and its numbers hold bounds that can fail (docs/paper_results.md has the full runs).
+# Usage: experiments_test.sh LANDSCAPE_BINARY OUTPUT_DIR
+set -u
+bin="$1"; out="$2"
+rm -rf "$out"; mkdir -p "$out"
+source "$(dirname "$0")/check_lib.sh"
+# holds FILE AWK_CONDITION: some row of the CSV (after its header) satisfies the condition.
+holds() { awk -F, "NR > 1 && $2 { found = 1 } END { exit !found }" "$1"; }
+
+"$bin" experiments list > "$out/list.txt"
+check "list names four experiments" test "$(grep -c '^  [a-z]' "$out/list.txt")" -eq 4
+"$bin" experiments run all --reduced -o "$out" -q > "$out/run.txt" 2> "$out/err"
+check "run all --reduced exits 0 ($(tail -1 "$out/err"))" test $? -eq 0
+for e in orientation retrieval prediction timing; do
+  check "$e writes result.md" grep -q "^# " "$out/$e/result.md"
+done
+check "orientation writes distances.svg" grep -q "<svg" "$out/orientation/distances.svg"
+check "retrieval writes its PR plots" grep -q "lfd (mAP" "$out/retrieval/pr_body.svg"
+check "prediction writes prediction.svg" grep -q "k = 8" "$out/prediction/prediction.svg"
+
+o="$out/orientation/orientation.csv"
+between=$(awk -F, '$2 == "between" { print $4 }' "$o")
+# Turning the bottle about its up axis changes its signature far less than swapping the
+# object; tilting it changes more than turning it.
+check "bottle T1 < 0.25 x mug-bottle distance" holds "$o" "\$1 == \"bottle\" && \$2 == \"T1\" && \$4 < 0.25 * $between"
+check "bottle T2 > bottle T1" awk -F, '$1 == "bottle" && $2 == "T1" { t1 = $4 } $1 == "bottle" && $2 == "T2" { t2 = $4 } END { exit !(t2 > t1) }' "$o"
+r="$out/retrieval/retrieval.csv"
+# On sit / lie / walk the signature retrieves better than either geometry baseline.
+check "body: signature mAP > D2 and LFD" awk -F, '$1 == "body" { m[$2] = $3 } END { exit !(m["signature"] > m["d2"] && m["signature"] > m["lfd"]) }' "$r"
+p="$out/prediction/prediction.csv"
+# The paper: 60 % precision at 50 % recall from the first span, rising with more spans.
+check "prediction from 1 span: precision at 50 % recall >= 0.6" holds "$p" "\$1 == 1 && \$2 >= 0.6"
+check "prediction from all 8 spans: precision at 50 % recall >= 0.9" holds "$p" "\$1 == 8 && \$2 >= 0.9"
+t="$out/timing/timing.csv"
+check "timing: a row per scene with sensors and a signature time" test "$(awk -F, 'NR > 1 && $3 > 1000 && $8 > 0' "$t" | wc -l)" -eq 2
+
+finish
