@@ -294,6 +294,69 @@ std::string distanceMatrixSvg(const DistanceMatrix& d, std::span<const std::stri
   return svg.str();
 }
 
+std::string lineChartSvg(std::span<const std::string> xLabels, std::span<const ChartSeries> series,
+                         const std::string& title, const std::string& xTitle,
+                         const std::string& yTitle) {
+  for (const auto& s : series) {
+    if (s.values.size() != xLabels.size())
+      throw DataError("line chart: series '" + s.name + "' has " + std::to_string(s.values.size()) +
+                      " values for " + std::to_string(xLabels.size()) + " x positions");
+  }
+  const int plotW = 420, plotH = 300, margin = 64, legendW = 220;
+  const int x0 = margin, y0 = 40;
+  const int width = margin + plotW + 30 + legendW;
+  const int height = pageHeightForLegend(y0 + plotH + margin, y0, series.size());
+  double top = 0;
+  for (const auto& s : series)
+    for (double v : s.values)
+      if (std::isfinite(v)) top = std::max(top, v);
+  if (top <= 0) top = 1;
+  const std::size_t n = xLabels.size();
+  auto xOf = [&](std::size_t k) {
+    return x0 + (n > 1 ? plotW * double(k) / double(n - 1) : plotW / 2.0);
+  };
+  auto yOf = [&](double v) { return y0 + plotH * (1.0 - v / top); };
+  std::ostringstream svg;
+  svg << svgHeader(width, height, title, margin) << svgFrame(x0, y0, plotW, plotH);
+  for (int t = 0; t <= 4; ++t) {
+    const double v = top * t / 4.0;
+    svg << "<line x1=\"" << x0 << "\" y1=\"" << svgFixed(yOf(v)) << "\" x2=\"" << x0 + plotW
+        << "\" y2=\"" << svgFixed(yOf(v)) << "\" stroke=\"#eee\"/><text x=\"" << x0 - 8 << "\" y=\""
+        << svgFixed(yOf(v) + 4) << "\" text-anchor=\"end\">" << svgFixed(v, 2) << "</text>\n";
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    svg << "<text x=\"" << svgFixed(xOf(k)) << "\" y=\"" << y0 + plotH + 16
+        << "\" text-anchor=\"middle\">" << svgEscaped(xLabels[k]) << "</text>\n";
+  }
+  svg << "<text x=\"" << x0 + plotW / 2 << "\" y=\"" << y0 + plotH + 36
+      << "\" text-anchor=\"middle\">" << svgEscaped(xTitle) << "</text><text x=\"14\" y=\""
+      << y0 + plotH / 2 << "\" transform=\"rotate(-90 14 " << y0 + plotH / 2
+      << ")\" text-anchor=\"middle\">" << svgEscaped(yTitle) << "</text>\n";
+  for (std::size_t c = 0; c < series.size(); ++c) {
+    std::ostringstream points, marks;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double v = series[c].values[k];
+      if (!std::isfinite(v)) continue;
+      const std::string x = svgFixed(xOf(k)), y = svgFixed(yOf(v));
+      points << x << "," << y << " ";
+      marks << "<circle cx=\"" << x << "\" cy=\"" << y << "\" r=\"3\" fill=\""
+            << svgPaletteColour(c) << "\"/>";
+    }
+    svg << "<g class=\"series\"><polyline fill=\"none\" stroke=\"" << svgPaletteColour(c)
+        << "\" stroke-width=\"1.8\" points=\"" << points.str() << "\"/>" << marks.str() << "</g>\n";
+  }
+  svg << "<g class=\"legend\">\n";
+  for (std::size_t c = 0; c < series.size(); ++c) {
+    const int ly = y0 + 10 + 18 * static_cast<int>(c);
+    svg << "<rect x=\"" << x0 + plotW + 30 << "\" y=\"" << ly - 9
+        << "\" width=\"12\" height=\"12\" fill=\"" << svgPaletteColour(c) << "\"/><text x=\""
+        << x0 + plotW + 48 << "\" y=\"" << ly + 1 << "\">" << svgEscaped(series[c].name)
+        << "</text>\n";
+  }
+  svg << "</g>\n</svg>\n";
+  return svg.str();
+}
+
 void writePrCurvesSvg(const std::filesystem::path& path, std::span<const PrCurve> curves,
                       const std::string& title) {
   writeTextAtomically(path, prCurvesSvg(curves, title));

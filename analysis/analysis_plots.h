@@ -52,6 +52,20 @@ void writeDistanceMatrixSvg(const std::filesystem::path& path, const DistanceMat
                             std::span<const std::string> names, std::span<const std::string> labels,
                             const std::string& title);
 
+/// One line of a line chart: a value per x position (non-finite values are gaps).
+struct ChartSeries {
+  std::string name;
+  std::vector<double> values;
+};
+
+/// @brief A line chart over categorical x positions (`xLabels`, evenly spaced), y from 0 to
+/// the largest finite value, one coloured polyline with markers per series and a legend.
+/// For parameter sweeps (the experiments' `parameters`, `field_resolution`).
+/// @throw DataError when a series has another length than `xLabels`.
+std::string lineChartSvg(std::span<const std::string> xLabels, std::span<const ChartSeries> series,
+                         const std::string& title, const std::string& xTitle,
+                         const std::string& yTitle);
+
 /// Indices 0..n-1 stably sorted by label (the heat map's order).
 std::vector<std::size_t> orderByLabel(std::span<const std::string> labels);
 

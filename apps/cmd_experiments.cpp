@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "il/analysis/analysis_plots.h"
+#include "il/analysis/embedding.h"
 #include "il/analysis/prediction.h"
 #include "il/analysis/retrieval.h"
 #include "il/apps/command.h"
@@ -239,6 +240,190 @@ void predictionExperiment(const Context& c) {
               std::chrono::duration<double>(Clock::now() - start).count());
 }
 
+// --- settings sweeps: parameters, field resolution ---------------------------------------
+
+/// The signatures of `spec`'s items with `mutate` applied to each item's scene: for settings
+/// a dataset does not override (sensor depth, particle counts, field resolution). Items run
+/// with their dataset seeds, nothing is written.
+std::vector<landscape::Signature> mutatedSignatures(
+    const scenes::DatasetSpec& spec, const std::function<void(scenes::Scene&)>& mutate,
+    const std::string& stage, const CommonOptions& common) {
+  std::map<fs::path, scenes::Scene> templates;
+  const auto items = scenes::datasetItems(spec);
+  const ProgressFn progress = makeProgressPrinter(common.quiet);
+  std::vector<landscape::Signature> out;
+  for (const auto& item : items) {
+    const scenes::DatasetObject& object = spec.objects[item.object_index];
+    const fs::path& path = spec.templateOf(object);
+    if (!templates.count(path)) templates.emplace(path, scenes::loadScene(path, common.drivers));
+    scenes::Scene scene = scenes::itemScene(templates.at(path), spec, object, item.variant);
+    mutate(scene);
+    scenes::RunOptions o;
+    o.seed = item.seed;
+    out.push_back(scenes::runScene(scene, o).signature);
+    report(progress, stage, double(out.size()) / double(items.size()));
+  }
+  return out;
+}
+
+/// mAP and overall external / internal distance ratio of labelled signatures.
+std::pair<double, double> separation(const std::vector<landscape::Signature>& sigs,
+                                     const std::vector<std::string>& labels) {
+  const auto d = analysis::signatureDistanceMatrix(sigs);
+  return {analysis::evaluateRetrieval(d, labels).map,
+          analysis::classDistanceRatios(d, labels).overall.ratio};
+}
+
+struct Sweep {
+  std::string title, parameter, paper, differ;
+  std::vector<std::string> values;
+  std::function<void(scenes::Scene&, std::size_t)> apply;  ///< value k onto a scene
+};
+
+/// Runs `body` (sit / lie / walk) once per value of the sweep: mAP and ratio per value.
+void runSweep(const Context& c, const Sweep& w, const std::string& file) {
+  const auto start = Clock::now();
+  const scenes::DatasetSpec spec = librarySpec("body");
+  std::vector<std::string> labels;
+  for (const auto& item : scenes::datasetItems(spec))
+    labels.push_back(spec.objects[item.object_index].label);
+  std::ostringstream csv, table;
+  csv << w.parameter << ",map,ratio\n";
+  table << "| " << w.parameter << " | mAP | external / internal |\n|---|---|---|\n";
+  analysis::ChartSeries maps{"mAP", {}}, ratios{"external / internal", {}};
+  for (std::size_t k = 0; k < w.values.size(); ++k) {
+    const auto sigs = mutatedSignatures(
+        spec, [&](scenes::Scene& s) { w.apply(s, k); }, w.parameter + " " + w.values[k], c.common);
+    const auto [map, ratio] = separation(sigs, labels);
+    csv << w.values[k] << "," << fixed(map, 6) << "," << fixed(ratio, 6) << "\n";
+    table << "| " << w.values[k] << " | " << fixed(map, 2) << " | " << fixed(ratio, 2) << " |\n";
+    maps.values.push_back(map);
+    ratios.values.push_back(ratio);
+  }
+  writeTextAtomically(c.out / (file + ".csv"), csv.str());
+  const std::vector<analysis::ChartSeries> series = {maps, ratios};
+  writeTextAtomically(
+      c.out / (file + ".svg"),
+      analysis::lineChartSvg(w.values, series, w.title + ": body (sit / lie / walk)", w.parameter,
+                             "value"));
+  writeResult(c, w.title,
+              "Sit / lie / walk (`body`, 12 items), its items run once per " + w.parameter +
+                  " with everything else as in the templates; retrieval mAP and the "
+                  "external / internal mean distance ratio (higher separates better).\n\n" +
+                  table.str() + "\nThe paper: " + w.paper + "\n\nWhere we differ: " + w.differ +
+                  "\n",
+              std::chrono::duration<double>(Clock::now() - start).count());
+}
+
+void parameters(const Context& c) {
+  const std::vector<std::size_t> particles =
+      c.reduced ? std::vector<std::size_t>{250, 2000}
+                : std::vector<std::size_t>{250, 500, 1000, 2000, 4000};
+  const std::vector<int> levels =
+      c.reduced ? std::vector<int>{4, 8} : std::vector<int>{4, 5, 6, 7, 8, 9};
+  Sweep p{"Parameters: motion particles (the paper's Fig. comparison bars)",
+          "motion particles",
+          "internal and external distances of sit / lie / walk for 250-4,000 motion particles "
+          "and octree levels 5-9 against uniform grids; 2,000 particles and levels 7-8 did best.",
+          "uniform sensor grids are not implemented; our datasets have three seeded instances "
+          "per class.",
+          {},
+          [&](scenes::Scene& s, std::size_t k) {
+            for (auto& d : s.drivers) d.particle_count = particles[k];
+          }};
+  for (auto n : particles) p.values.push_back(std::to_string(n));
+  runSweep(Context{c.out / "particles", c.reduced, c.common}, p, "particles");
+  Sweep l = p;
+  l.title = "Parameters: octree levels (the paper's Fig. comparison bars)";
+  l.parameter = "octree levels";
+  l.values.clear();
+  for (int v : levels) l.values.push_back(std::to_string(v));
+  l.apply = [&](scenes::Scene& s, std::size_t k) { s.sensors.max_depth = levels[k]; };
+  runSweep(Context{c.out / "levels", c.reduced, c.common}, l, "levels");
+}
+
+void fieldResolution(const Context& c) {
+  const std::vector<int> res = c.reduced ? std::vector<int>{4, 8} : std::vector<int>{4, 8, 16};
+  Sweep w{"Field resolution",
+          "field resolution",
+          "4³, 8³ and 16³ cells per sensor: \"somehow independent\", 8³ best.",
+          "the same body dataset as the parameter sweep; the paper does not say on which data "
+          "it compared.",
+          {},
+          [&](scenes::Scene& s, std::size_t k) { s.encoder.field_resolution = res[k]; }};
+  for (int r : res) w.values.push_back(std::to_string(r) + "^3");
+  runSweep(c, w, "field_resolution");
+}
+
+// --- speed ------------------------------------------------------------------------------
+
+void speed(const Context& c) {
+  const auto start = Clock::now();
+  const std::vector<std::string> actions =
+      c.reduced ? std::vector<std::string>{"sit_chair"}
+                : std::vector<std::string>{"sit_chair", "lie_bed", "walk_floor"};
+  const std::vector<double> speeds = {1, 2, 4};
+  std::ostringstream csv, table;
+  csv << "mode,scene,speed_a,speed_b,distance\n";
+  table << "| scene | time-variant 1x-2x | 1x-4x | normalized 1x-2x | 1x-4x |\n"
+           "|---|---|---|---|---|\n";
+  std::map<std::string, std::map<std::string, std::vector<double>>> rows;  // scene -> mode -> d
+  for (const auto mode : {landscape::FieldMode::TimeVariant, landscape::FieldMode::Normalized}) {
+    const std::string modeName(landscape::fieldModeName(mode));
+    std::vector<landscape::Signature> sigs;
+    std::vector<std::string> names, labels;
+    const ProgressFn progress = makeProgressPrinter(c.common.quiet);
+    for (const auto& action : actions) {
+      const scenes::Scene base =
+          scenes::loadScene(scenes::resolveScenePath(action), c.common.drivers);
+      for (double v : speeds) {
+        scenes::Scene scene = base;
+        scene.encoder.field_mode = mode;
+        for (auto& d : scene.drivers) d.skinned.speed_factor = v;
+        scenes::RunOptions o;
+        o.seed = c.common.seed;
+        sigs.push_back(scenes::runScene(scene, o).signature);
+        names.push_back(action + " " + fixed(v, 0) + "x");
+        labels.push_back(action);
+        report(progress, "speed (" + modeName + ")",
+               double(sigs.size()) / double(actions.size() * speeds.size()));
+      }
+    }
+    const auto d = analysis::signatureDistanceMatrix(sigs);
+    for (std::size_t a = 0; a < actions.size(); ++a) {
+      const std::size_t base = a * speeds.size();
+      for (std::size_t k = 1; k < speeds.size(); ++k) {
+        csv << modeName << "," << actions[a] << ",1," << fixed(speeds[k], 0) << ","
+            << fixed(d(base, base + k), 6) << "\n";
+        rows[actions[a]][modeName].push_back(d(base, base + k));
+      }
+    }
+    analysis::writeEmbeddingSvg(c.out / ("mds_" + modeName + ".svg"),
+                                analysis::classicalMds(d, 2).coordinates, names, labels,
+                                "speed variants, " + modeName);
+  }
+  for (const auto& action : actions) {
+    const auto& tv = rows[action]["time_variant"];
+    const auto& nm = rows[action]["normalized"];
+    table << "| `" << action << "` | " << fixed(tv[0]) << " | " << fixed(tv[1]) << " | "
+          << fixed(nm[0]) << " | " << fixed(nm[1]) << " |\n";
+  }
+  writeTextAtomically(c.out / "speed.csv", csv.str());
+  writeResult(c, "Speed (the paper's Fig. human_walks, top left)",
+              "Each action played at 1x, 2x and 4x (`speed_factor`), encoded time-variant (cell "
+              "vectors in m/s) and normalized (unit-length vectors): the signature distance "
+              "of the 2x and 4x runs from the 1x run. `mds_time_variant.svg` and "
+              "`mds_normalized.svg` embed all runs.\n\n" +
+                  table.str() +
+                  "\nThe paper: \"normalizing or emphasizing the velocity in the computation "
+                  "yields different results. Taking the velocities into consideration acts like "
+                  "a switch that allows to further differentiate subtle variations\".\n\n"
+                  "Where we differ: the paper's speed comparison with ICON and its static-"
+                  "snapshot baseline (poses sampled at relative times, blind to speed by "
+                  "construction) are not reproduced; the actions are the procedural humanoid's.\n",
+              std::chrono::duration<double>(Clock::now() - start).count());
+}
+
 // --- timing ------------------------------------------------------------------------------
 
 void timing(const Context& c) {
@@ -291,6 +476,12 @@ const std::vector<Experiment>& experiments() {
       {"prediction", "Fig. motion_prediction",
        "sit / lie / walk predicted from the first k of 8 time spans", predictionExperiment},
       {"timing", "Table statistics", "samples, sensors and stage times of library scenes", timing},
+      {"parameters", "Fig. comparison bars",
+       "sit / lie / walk separation over motion-particle counts and octree levels", parameters},
+      {"speed", "Fig. human_walks", "actions at 1x, 2x, 4x, time-variant against normalized",
+       speed},
+      {"field_resolution", "Sec. evaluation", "sit / lie / walk separation at 4³, 8³, 16³ cells",
+       fieldResolution},
   };
   return all;
 }

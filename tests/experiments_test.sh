@@ -10,10 +10,10 @@ source "$(dirname "$0")/check_lib.sh"
 holds() { awk -F, "NR > 1 && $2 { found = 1 } END { exit !found }" "$1"; }
 
 "$bin" experiments list > "$out/list.txt"
-check "list names four experiments" test "$(grep -c '^  [a-z]' "$out/list.txt")" -eq 4
+check "list names seven experiments" test "$(grep -c '^  [a-z]' "$out/list.txt")" -eq 7
 "$bin" experiments run all --reduced -o "$out" -q > "$out/run.txt" 2> "$out/err"
 check "run all --reduced exits 0 ($(tail -1 "$out/err"))" test $? -eq 0
-for e in orientation retrieval prediction timing; do
+for e in orientation retrieval prediction timing parameters/particles parameters/levels speed field_resolution; do
   check "$e writes result.md" grep -q "^# " "$out/$e/result.md"
 done
 check "orientation writes distances.svg" grep -q "<svg" "$out/orientation/distances.svg"
@@ -35,5 +35,15 @@ check "prediction from 1 span: precision at 50 % recall >= 0.6" holds "$p" "\$1 
 check "prediction from all 8 spans: precision at 50 % recall >= 0.9" holds "$p" "\$1 == 8 && \$2 >= 0.9"
 t="$out/timing/timing.csv"
 check "timing: a row per scene with sensors and a signature time" test "$(awk -F, 'NR > 1 && $3 > 1000 && $8 > 0' "$t" | wc -l)" -eq 2
+
+s="$out/speed/speed.csv"
+# Time-variant signatures see the speed, normalized ones (nearly) do not.
+check "speed: time-variant 1x-4x > 4 x normalized 1x-4x" awk -F, '$3 == 1 && $4 == 4 { d[$1] = $5 } END { exit !(d["time_variant"] > 4 * d["normalized"]) }' "$s"
+# Each sweep keeps sit / lie / walk apart at every setting, and the setting is applied (the
+# figures differ between its values).
+for f in parameters/particles/particles parameters/levels/levels field_resolution/field_resolution; do
+  check "$f: every setting separates (mAP >= 0.8, ratio > 2)" awk -F, 'NR > 1 { n++; if ($2 < 0.8 || $3 <= 2) bad = 1 } END { exit !(n == 2 && !bad) }' "$out/$f.csv"
+  check "$f: the setting changes the signatures" awk -F, 'NR == 2 { r = $3 } NR == 3 { exit !($3 != r) }' "$out/$f.csv"
+done
 
 finish

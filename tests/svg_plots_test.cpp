@@ -90,6 +90,27 @@ TEST(PrCurvesSvg, OneCurvePerInputWithItsPointsAndLegend) {
   EXPECT_EQ(first.attributes.at("cy"), "40.0");
 }
 
+TEST(LineChartSvg, OneLinePerSeriesGapsForMissingValues) {
+  const std::vector<std::string> x = {"250", "500", "1000"};
+  const std::vector<ChartSeries> series = {{"ratio", {1.0, 2.0, 4.0}}, {"mAP", {0.5, kNaN, 1.0}}};
+  const auto path = kDir / "line.svg";
+  writeTextAtomically(path, lineChartSvg(x, series, "sweep", "particles", "value"));
+  const Document doc = readPlot(path);
+  ASSERT_EQ(doc.error, "");
+  const auto lines = doc.find("polyline", "series");
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_EQ(pointCount(doc, lines[0]), 3u);
+  EXPECT_EQ(pointCount(doc, lines[1]), 2u);  // the NaN is a gap
+  EXPECT_EQ(doc.count("rect", "legend"), 2u);
+  // The largest value (4) is the top of the frame, the first x its left edge.
+  const Element& top = doc.elements[doc.find("circle", "series")[2]];
+  EXPECT_EQ(top.attributes.at("cx"), "484.0");
+  EXPECT_EQ(top.attributes.at("cy"), "40.0");
+  EXPECT_THAT(doc.texts(), HasSubstr("particles"));
+  const std::vector<ChartSeries> bad = {{"short", {1.0}}};
+  EXPECT_THROW(lineChartSvg(x, bad, "t", "x", "y"), DataError);
+}
+
 TEST(PrCurvesSvg, DegenerateCurvesGiveAValidPlot) {
   // No finite point at all, infinities, no values, no curves: each still a valid page.
   const std::vector<PrCurve> curves = {
