@@ -355,6 +355,73 @@ void fieldResolution(const Context& c) {
   runSweep(c, w, "field_resolution");
 }
 
+// --- two drivers -------------------------------------------------------------------------
+
+void twoDrivers(const Context& c) {
+  const auto start = Clock::now();
+  // pour_and_grasp_cup on seeded cups, with its fluid (driver 0), its hand (driver 1) or both:
+  // one scene, so that all signatures compare.
+  scenes::DatasetSpec spec;
+  spec.template_scene = scenes::resolveScenePath("pour_and_grasp_cup");
+  spec.placement.fit = scenes::FitRule::None;
+  for (int k = 1; k <= (c.reduced ? 2 : 4); ++k) {
+    auto o = scenes::expandObjects("builtin:cup?seed=" + std::to_string(k));
+    spec.objects.insert(spec.objects.end(), o.begin(), o.end());
+  }
+  struct Config {
+    std::string label;
+    std::vector<std::size_t> keep;  ///< driver indices kept
+  };
+  const std::vector<Config> configs = {{"fluid", {0}}, {"hand", {1}}, {"hand+fluid", {0, 1}}};
+  std::vector<landscape::Signature> sigs;
+  std::vector<std::string> names, labels;
+  for (const auto& config : configs) {
+    const auto part = mutatedSignatures(
+        spec,
+        [&](scenes::Scene& s) {
+          std::vector<scenes::DriverSpec> kept;
+          for (std::size_t i : config.keep) kept.push_back(s.drivers.at(i));
+          s.drivers = kept;
+          if (c.reduced) s.capture.duration_seconds = 1.2;
+        },
+        "drivers: " + config.label, c.common);
+    for (std::size_t i = 0; i < part.size(); ++i) {
+      sigs.push_back(part[i]);
+      names.push_back(config.label + " cup " + std::to_string(i + 1));
+      labels.push_back(config.label);
+    }
+  }
+  const auto d = analysis::signatureDistanceMatrix(sigs);
+  const auto ratios = analysis::classDistanceRatios(d, labels);
+  std::ostringstream csv, table;
+  csv << "drivers,items,internal_mean,external_mean,ratio\n";
+  table << "| drivers | scenes | mean distance inside | to the others | ratio "
+           "|\n|---|---|---|---|---|\n";
+  for (const auto& r : ratios.classes) {
+    csv << r.label << "," << r.items << "," << fixed(r.internal_mean, 6) << ","
+        << fixed(r.external_mean, 6) << "," << fixed(r.ratio, 6) << "\n";
+    table << "| " << r.label << " | " << r.items << " | " << fixed(r.internal_mean) << " | "
+          << fixed(r.external_mean) << " | " << fixed(r.ratio, 2) << " |\n";
+  }
+  writeTextAtomically(c.out / "two_drivers.csv", csv.str());
+  analysis::writeEmbeddingSvg(c.out / "mds.svg", analysis::classicalMds(d, 2).coordinates, names,
+                              labels, "one and two drivers on cups");
+  writeResult(c, "Two drivers at once (the paper's Fig. multiple_motions)",
+              "`pour_and_grasp_cup` on " + std::to_string(sigs.size() / 3) +
+                  " seeded cups, run with its fluid only, its hand only, and both: " +
+                  std::to_string(sigs.size()) +
+                  " scenes of one scene file, so the signatures compare. `mds.svg` embeds "
+                  "them.\n\n" +
+                  table.str() +
+                  "\nThe paper: ten scenes of one and two motion drivers on a cup; \"the MDS "
+                  "embedding shows that our method allows to produce a more principled "
+                  "clustering of the interactions when two motion drivers are used\".\n\n"
+                  "Where we differ: our hand is procedural and our fluid is our SPH solver; the "
+                  "paper shows the embedding without numbers, so the ratios (external over "
+                  "internal mean distance, per configuration) are ours.\n",
+              std::chrono::duration<double>(Clock::now() - start).count());
+}
+
 // --- speed ------------------------------------------------------------------------------
 
 void speed(const Context& c) {
@@ -478,6 +545,8 @@ const std::vector<Experiment>& experiments() {
       {"timing", "Table statistics", "samples, sensors and stage times of library scenes", timing},
       {"parameters", "Fig. comparison bars",
        "sit / lie / walk separation over motion-particle counts and octree levels", parameters},
+      {"two_drivers", "Fig. multiple_motions",
+       "a cup with fluid, a hand, or both at once; MDS and separation", twoDrivers},
       {"speed", "Fig. human_walks", "actions at 1x, 2x, 4x, time-variant against normalized",
        speed},
       {"field_resolution", "Sec. evaluation", "sit / lie / walk separation at 4³, 8³, 16³ cells",

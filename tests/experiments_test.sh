@@ -10,10 +10,10 @@ source "$(dirname "$0")/check_lib.sh"
 holds() { awk -F, "NR > 1 && $2 { found = 1 } END { exit !found }" "$1"; }
 
 "$bin" experiments list > "$out/list.txt"
-check "list names seven experiments" test "$(grep -c '^  [a-z]' "$out/list.txt")" -eq 7
+check "list names eight experiments" test "$(grep -c '^  [a-z]' "$out/list.txt")" -eq 8
 "$bin" experiments run all --reduced -o "$out" -q > "$out/run.txt" 2> "$out/err"
 check "run all --reduced exits 0 ($(tail -1 "$out/err"))" test $? -eq 0
-for e in orientation retrieval prediction timing parameters/particles parameters/levels speed field_resolution; do
+for e in orientation retrieval prediction timing parameters/particles parameters/levels two_drivers speed field_resolution; do
   check "$e writes result.md" grep -q "^# " "$out/$e/result.md"
 done
 check "orientation writes distances.svg" grep -q "<svg" "$out/orientation/distances.svg"
@@ -36,6 +36,9 @@ check "prediction from all 8 spans: precision at 50 % recall >= 0.9" holds "$p" 
 t="$out/timing/timing.csv"
 check "timing: a row per scene with sensors and a signature time" test "$(awk -F, 'NR > 1 && $3 > 1000 && $8 > 0' "$t" | wc -l)" -eq 2
 
+# Fluid, hand and both at once form three separate groups.
+check "two drivers: each configuration's ratio > 1.5" awk -F, 'NR > 1 { n++; if ($5 <= 1.5) bad = 1 } END { exit !(n == 3 && !bad) }' "$out/two_drivers/two_drivers.csv"
+check "two drivers: mds.svg" grep -q "hand+fluid" "$out/two_drivers/mds.svg"
 s="$out/speed/speed.csv"
 # Time-variant signatures see the speed, normalized ones (nearly) do not.
 check "speed: time-variant 1x-4x > 4 x normalized 1x-4x" awk -F, '$3 == 1 && $4 == 4 { d[$1] = $5 } END { exit !(d["time_variant"] > 4 * d["normalized"]) }' "$s"
