@@ -41,7 +41,7 @@ TSAN_TESTS="${IL_TSAN_TESTS:-sph_solver_test sph_viscosity_test sph_driver_test 
   sensor_field_test encoder_test motion_sampling_test skinned_mesh_test skinned_driver_test
   rigid_driver_test replay_driver_test composite_driver_test distance_matrix_test retrieval_test
   saliency_test correspondence_test shape_distribution_test closest_point_test runner_test
-  pipeline_test}"
+  pipeline_test light_field_test}"
 
 configure() {  # dir, sanitizer list
   cmake -S . -B "$1" -G Ninja -DIL_SANITIZE="$2" -DCMAKE_BUILD_TYPE=RelWithDebInfo \

@@ -97,7 +97,7 @@ check "task.sh and finish.sh written" test -x "$out/ds/slurm/task.sh" -a -x "$ou
 
 # Cancel the first task that has finished an item of its two, while it runs.
 killed=""
-for _ in $(seq 600); do
+for _ in $(seq 3000); do  # up to 5 minutes: an item takes 2 s here, 30 s under ASan
   for i in 0 1 2; do
     lines=$(grep -c '"status"' "$out/ds/slurm/shards/shard_$i/index.jsonl" 2> /dev/null)
     if [ "${lines:-0}" -eq 1 ] && squeue -h -j "${array}_$i" -t R 2> /dev/null | grep -q .; then
@@ -110,7 +110,7 @@ check "a running task was cancelled after its first item" test -n "$killed"
 "$bin" dataset status "$out/ds" > "$out/status_mid.txt" 2>&1
 check "status lists the three shards" test "$(grep -c '^  shard [0-2]/3' "$out/status_mid.txt")" -eq 3
 
-for _ in $(seq 300); do
+for _ in $(seq 1200); do  # up to 10 minutes
   [ -e "$out/ds/dataset.json" ] && ! squeue -h | grep -q . && break
   sleep 0.5
 done
