@@ -1,5 +1,6 @@
 // `landscape dataset` and `landscape dataset merge`: signature datasets over object
 // collections (docs/dataset_format.md).
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -7,10 +8,14 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "il/apps/command.h"
 #include "il/apps/slurm.h"
+#include "il/core/atomic_file.h"
 #include "il/core/error.h"
 #include "il/scenes/dataset.h"
+#include "il/scenes/dataset_stability.h"
 
 namespace il::apps {
 namespace {
@@ -23,6 +28,7 @@ struct DatasetArgs {
   std::string output;
   bool timings = false;
   bool allow_mixed_settings = false;
+  std::size_t stability = 0;  ///< items re-run with another seed after the run
   SlurmOptions slurm;
 };
 
@@ -137,11 +143,43 @@ void printTimings(const scenes::DatasetSummary& summary) {
       sum.write / n, (items - sum.sensors - sum.capture - sum.encode - sum.write) / n);
 }
 
+/// `--stability K`: the seed-to-seed distance of K re-run items against the class spread;
+/// DS/stability.json holds the figures (apart from index.jsonl: it is a measurement).
+void printStability(const scenes::DatasetSpec& spec, const DatasetArgs& args,
+                    const CommonOptions& common) {
+  const scenes::StabilityReport r = scenes::measureStability(
+      spec, args.output, args.stability, common.drivers, makeProgressPrinter(common.quiet));
+  nlohmann::ordered_json j;
+  j["format"] = "il.dataset_stability";
+  j["version"] = 1;
+  j["mean_seed_distance"] = r.mean_seed_distance;
+  j[r.within_class ? "within_class_mean" : "mean_item_distance"] = r.within_class_mean;
+  j["figure"] = r.figure;
+  for (const auto& item : r.items)
+    j["items"].push_back({{"item", item.item}, {"label", item.label}, {"distance", item.distance}});
+  writeTextAtomically(fs::path(args.output) / "stability.json", j.dump(2) + "\n");
+  double largest = 0;
+  for (const auto& item : r.items) largest = std::max(largest, item.distance);
+  std::printf(
+      "stability: %zu items re-run with another seed: mean distance to themselves %.4g, "
+      "%.1f %% of the mean %s distance %.4g (largest %.1f %%); wrote %s\n",
+      r.items.size(), r.mean_seed_distance, 100.0 * r.figure,
+      r.within_class ? "within-class" : "item-to-item (no class has two items)",
+      r.within_class_mean, r.within_class_mean > 0 ? 100.0 * largest / r.within_class_mean : 0.0,
+      (fs::path(args.output) / "stability.json").string().c_str());
+}
+
 void runDatasetCommand(const DatasetArgs& args, const CommonOptions& common) {
   if (args.output.empty()) throw ConfigError("dataset: -o/--output is required");
   const scenes::DatasetSpec spec = specFromArgs(args, common);
+  if (const std::size_t items = scenes::datasetItems(spec).size(); args.stability > items) {
+    throw ConfigError("--stability " + std::to_string(args.stability) + ": the dataset has " +
+                      std::to_string(items) + " items");
+  }
   if (args.slurm.tasks > 0) {
     if (args.shard != "0/1") throw ConfigError("--slurm makes the shards itself; drop --shard");
+    if (args.stability > 0)
+      throw ConfigError("--stability runs after a local run; run it once the cluster has merged");
     // Custom driver types come along: the tasks run this very binary. --threads gives way
     // to --cpus-per-task.
     submitDatasetToSlurm(args.output, taskCommand(args, common), scenes::datasetItems(spec).size(),
@@ -183,6 +221,7 @@ void runDatasetCommand(const DatasetArgs& args, const CommonOptions& common) {
   if (!summary.records.empty() && summary.failed == summary.records.size()) {
     throw RuntimeFailure("dataset: every item failed (" + std::to_string(summary.failed) + ")");
   }
+  if (args.stability > 0) printStability(spec, args, common);
 }
 
 struct MergeArgs {
@@ -229,6 +268,10 @@ void registerDatasetCommands(CommandSet& commands) {
   ds->add_flag("--allow-mixed-settings", a->allow_mixed_settings,
                "Run templates whose signatures are not comparable (different sensors, encoder "
                "or capture step) anyway");
+  ds->add_option("--stability", a->stability,
+                 "Then re-run K items with another seed and report their distance to "
+                 "themselves against the within-class distance (stability.json)")
+      ->check(CLI::Range(1, 1000000));
   ds->add_flag("--timings", a->timings,
                "Print objects per minute and the per-stage split of the items run");
 

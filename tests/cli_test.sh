@@ -83,6 +83,12 @@ objects=(--objects builtin:box --objects 'builtin:chair?seed=1' --objects 'built
 check "dataset exits 0" test $? -eq 0
 check "dataset writes index.jsonl" test "$(grep -c '"status":"done"' "$out/ds/index.jsonl")" -eq 3
 check "dataset writes dataset.json" test -s "$out/ds/dataset.json"
+# --stability on the finished folder: nothing reruns into it, two items rerun beside it.
+"$bin" dataset --scene sweep_chair "${objects[@]}" -o "$out/ds" -q --stability 2 > "$out/stab.txt" 2> "$out/err"
+check "stability prints its figure" grep -q "^stability: 2 items re-run with another seed" "$out/stab.txt"
+check "stability.json has two items and a positive figure" /usr/bin/python3 -c "
+import json, sys; j = json.load(open(sys.argv[1])); sys.exit(not (len(j['items']) == 2 and 0 < j['figure'] < 10))" "$out/ds/stability.json"
+expect_error "stability larger than the dataset" "stability 9: the dataset has 3 items" dataset --scene sweep_chair "${objects[@]}" -o "$out/ds" --stability 9
 "$bin" retrieve "$out/ds" -q > /dev/null 2> "$out/err"
 check "retrieve exits 0" test $? -eq 0
 for f in map.csv pr_curve.csv pr_curve.svg; do check "retrieve writes $f" test -s "$out/ds/analysis/$f"; done

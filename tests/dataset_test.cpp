@@ -14,6 +14,7 @@
 #include "il/core/atomic_file.h"
 #include "il/core/error.h"
 #include "il/core/folder_lock.h"
+#include "il/scenes/dataset_stability.h"
 #include "il/scenes/dataset_status.h"
 #include "il/scenes/procedural.h"
 
@@ -262,6 +263,21 @@ TEST(DatasetStatus, CountsWhatAShardHoldsWhileItRuns) {
   run(spec, dir, ShardSpec{1, 2});
   EXPECT_TRUE(readShardStatus(dir).complete());
   EXPECT_EQ(readShardStatus(dir).done, 3u);
+}
+
+TEST(DatasetStability, ReRunsASampleWithAnotherSeed) {
+  const fs::path& ref = referenceRun();
+  const DatasetSpec spec = smallSpec();
+  const StabilityReport r = measureStability(spec, ref, 3);
+  ASSERT_EQ(r.items.size(), 3u);
+  EXPECT_EQ(r.items[0].item, datasetItems(spec)[0].id);  // evenly: items 0, 2, 4
+  EXPECT_EQ(r.items[1].item, datasetItems(spec)[2].id);
+  for (const auto& item : r.items) EXPECT_GT(item.distance, 0.0) << item.item;  // a new seed
+  EXPECT_GT(r.within_class_mean, 0.0);
+  EXPECT_NEAR(r.figure, r.mean_seed_distance / r.within_class_mean, 1e-12);
+  EXPECT_EQ(measureStability(spec, ref, 3).figure, r.figure);  // deterministic
+  EXPECT_THROW(measureStability(spec, ref, 0), ConfigError);
+  EXPECT_THROW(measureStability(spec, ref, 7), ConfigError);
 }
 
 TEST(Dataset, MergeOfShardsEqualsUnshardedRun) {
