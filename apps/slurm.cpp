@@ -114,7 +114,8 @@ void submitDatasetToSlurm(const fs::path& datasetGiven, const std::vector<std::s
   if (o.tasks == 0) throw ConfigError("--slurm: the number of tasks must be at least 1");
   if (o.cpus_per_task < 1) throw ConfigError("--cpus-per-task must be at least 1");
   if (o.max_resubmits < 0) throw ConfigError("--max-resubmits must be 0 or more");
-  const fs::path dataset = fs::absolute(datasetGiven).lexically_normal();
+  fs::path dataset = fs::absolute(datasetGiven).lexically_normal();
+  if (!dataset.has_filename()) dataset = dataset.parent_path();  // "ds/" is the folder ds
   std::error_code ec;
   if (fs::exists(dataset / "dataset.json", ec))
     throw ConfigError("dataset --slurm: " + dataset.string() +
