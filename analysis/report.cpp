@@ -1,10 +1,11 @@
 #include "il/analysis/report.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
-#include <set>
 #include <sstream>
 
 #include "il/analysis/analysis_plots.h"

@@ -1,6 +1,7 @@
 // `landscape experiments list|run`: the paper's experiments from the project's own scenes and
 // procedural objects, each writing its plot, its numbers (CSV) and a result.md that puts our
 // figures beside the paper's (docs/paper_results.md collects them).
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -106,7 +107,6 @@ void orientation(const Context& c) {
   // (the paper's T1, T2, T3), and between the two objects.
   std::ostringstream csv, table;
   csv << "object,family,items,mean_distance\n";
-  std::map<std::string, double> between;
   double across = 0;
   std::size_t acrossPairs = 0;
   for (std::size_t i = 0; i < ds.size(); ++i)
