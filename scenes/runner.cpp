@@ -109,7 +109,7 @@ std::unique_ptr<drivers::MotionDriver> makeDriver(const DriverInputs& in, std::s
     const std::string where = scene.source.string() + ": " + path;
     drivers::SkinnedModel model = skinnedModel(spec, in.object, where);
     drivers::SkinnedDriverSettings settings = skinnedDriverSettings(spec, &model);
-    settings.seed = driverSeed(in.seed, index);
+    settings.seed = spec.particle_seed.value_or(driverSeed(in.seed, index));
     try {
       return std::make_unique<drivers::SkinnedMeshDriver>(std::move(model), settings, path);
     } catch (const ConfigError& e) {
@@ -121,7 +121,7 @@ std::unique_ptr<drivers::MotionDriver> makeDriver(const DriverInputs& in, std::s
   if (spec.type == "rigid") {
     drivers::RigidDriverSettings settings;
     settings.particle_count = spec.particle_count;
-    settings.seed = driverSeed(in.seed, index);
+    settings.seed = spec.particle_seed.value_or(driverSeed(in.seed, index));
     settings.keyframes = rigidKeyframes(spec.keyframes);
     try {
       settings.validate(path);

@@ -40,10 +40,18 @@ void readTransform(ObjectReader r, TransformSpec& t) {
   r.finish();
 }
 
+void readParticleSeed(ObjectReader& r, DriverSpec& d) {
+  if (!r.has("particle_seed")) return;
+  std::uint64_t seed = 0;
+  r.optional("particle_seed", seed);
+  d.particle_seed = seed;
+}
+
 }  // namespace detail
 
 namespace {
 
+using detail::readParticleSeed;
 using detail::readTransform;
 using detail::unitScale;
 using nlohmann::json;
@@ -259,6 +267,7 @@ DriverSpec readDriver(ObjectReader r, const std::filesystem::path& sceneDir,
     readMesh(r, d.shape, sceneDir, file);
     r.optional("particle_count", d.particle_count);
     if (d.particle_count == 0) r.fail("particle_count", "must be > 0");
+    readParticleSeed(r, d);
     d.keyframes = readKeyframes(r, file);
   } else if (d.type == "replay") {
     d.file =

@@ -107,6 +107,10 @@ struct DriverSpec {
   // rigid
   MeshSpec shape;  ///< the moving mesh (JSON: mesh, units, transform at the driver level)
   std::size_t particle_count = 2000;
+  /// rigid, skinned: seed of the motion-particle sample. Unset, it derives from the run
+  /// seed (driverSeed), so that every run, and every dataset item, samples anew; set, every
+  /// run of the scene tracks the same particles, whatever its seed.
+  std::optional<std::uint64_t> particle_seed;
   std::vector<KeyframeSpec> keyframes;
   // replay, skinned (the animation file)
   std::filesystem::path file;

@@ -19,6 +19,9 @@ double unitScale(const std::string& units, const std::string& where);
 /// @throw ConfigError on an unknown key, a non-finite value or scale <= 0.
 void readTransform(ObjectReader r, TransformSpec& t);
 
+/// @brief Reads a rigid or skinned driver's optional `particle_seed` into `d.particle_seed`.
+void readParticleSeed(ObjectReader& r, DriverSpec& d);
+
 /// @brief Reads the keys of a driver of type "skinned" (rig + action, or file + clip) into
 /// `d.skinned`, `d.file` and `d.particle_count`; the caller reads `type` and calls finish().
 /// @param sceneDir directory that relative file names are resolved against

@@ -21,6 +21,7 @@
 namespace il::scenes {
 namespace {
 
+using detail::readParticleSeed;
 using detail::readTransform;
 using detail::unitScale;
 using nlohmann::json;
@@ -187,6 +188,7 @@ void readSkinnedDriver(ObjectReader& r, DriverSpec& d, const std::filesystem::pa
   r.optional("loop", s.loop);
   r.optional("bilateral", s.bilateral);
   r.optional("particle_count", d.particle_count);
+  readParticleSeed(r, d);
 }
 
 }  // namespace detail

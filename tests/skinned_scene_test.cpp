@@ -228,6 +228,27 @@ TEST(SkinnedScene, FbxUnitsAndUpAxisComeFromTheFile) {
   EXPECT_EQ(gltf.file_up_axis, 0);
 }
 
+// particle_seed fixes the motion-particle sample whatever the run seed; without it each run
+// seed samples anew (docs/scene_format.md).
+TEST(SkinnedScene, ParticleSeedFixesTheTrackedParticles) {
+  const auto particles = [&](const std::string& extra, std::uint64_t runSeed) {
+    const Scene s = parseScene(
+        sceneWith(
+            R"({ "type": "skinned", "rig": "humanoid", "action": "sit_down", "seat_from_object": true, "particle_count": 300)" +
+            extra + " }"),
+        kDir / "seeded.json");
+    auto driver = makeDrivers(s, runSeed);
+    const auto p = driver->particles().positions;
+    return std::vector<Vec3f>(p.begin(), p.end());
+  };
+  EXPECT_NE(particles("", 1), particles("", 2));
+  EXPECT_EQ(particles(R"(, "particle_seed": 5)", 1), particles(R"(, "particle_seed": 5)", 2));
+  EXPECT_NE(particles(R"(, "particle_seed": 5)", 1), particles(R"(, "particle_seed": 6)", 1));
+  const std::string bad = parseError(sceneWith(
+      R"({ "type": "skinned", "rig": "humanoid", "action": "sit_down", "particle_seed": -1 })"));
+  EXPECT_NE(bad.find("particle_seed"), std::string::npos) << bad;
+}
+
 /// Mean particle speed of a driver over its whole run at the capture step.
 double meanSpeed(drivers::SkinnedMeshDriver& d, double& seconds) {
   double sum = 0;
