@@ -50,36 +50,29 @@ if(IL_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
-# The CLI as a user runs it (exit codes, messages, files); see tests/cli_test.sh.
-add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:landscape>
-                          ${CMAKE_CURRENT_BINARY_DIR}/output/cli)
-set_tests_properties(cli PROPERTIES TIMEOUT 300)
+# The shell tests: SCRIPT runs the built `landscape` and writes into output/OUTPUT. Those
+# marked SKIPPABLE need an outside program (Chromium, ParaView, Slurm) and exit 77 where it
+# is missing; ctest reports them skipped.
+function(il_add_script_test name script output timeout)
+  add_test(NAME ${name} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${script} $<TARGET_FILE:landscape>
+                                ${CMAKE_CURRENT_BINARY_DIR}/output/${output})
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout})
+  if("SKIPPABLE" IN_LIST ARGN)
+    set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77)
+  endif()
+endfunction()
 
-# The dataset page rendered in headless Chromium (skipped, exit 77, where there is none).
-add_test(NAME report_browser
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test.sh $<TARGET_FILE:landscape>
-                 ${CMAKE_CURRENT_BINARY_DIR}/output/report_browser)
-set_tests_properties(report_browser PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
-
-# Every VTK output and frame collection opened by Debian's ParaView (pvpython; skipped, exit
-# 77, where there is none).
-add_test(NAME paraview_outputs
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/paraview_test.sh $<TARGET_FILE:landscape>
-                 ${CMAKE_CURRENT_BINARY_DIR}/output/paraview)
-set_tests_properties(paraview_outputs PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
-
+# The CLI as a user runs it (exit codes, messages, files).
+il_add_script_test(cli cli_test.sh cli 300)
+# The dataset page rendered in headless Chromium.
+il_add_script_test(report_browser report_browser_test.sh report_browser 300 SKIPPABLE)
+# Every VTK output and frame collection opened by Debian's ParaView (pvpython).
+il_add_script_test(paraview_outputs paraview_test.sh paraview 300 SKIPPABLE)
 # The paper's experiments, reduced, with bounds on their numbers (docs/paper_results.md).
-add_test(NAME experiments_reduced
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/experiments_test.sh $<TARGET_FILE:landscape>
-                 ${CMAKE_CURRENT_BINARY_DIR}/output/experiments)
-set_tests_properties(experiments_reduced PROPERTIES TIMEOUT 600)
-
-# A dataset on a real single-node Slurm cluster the test starts and stops itself (skipped,
-# exit 77, where Slurm cannot run); docs/cluster.md.
-add_test(NAME slurm_dataset
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE:landscape>
-                 ${CMAKE_CURRENT_BINARY_DIR}/output/slurm)
-set_tests_properties(slurm_dataset PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+il_add_script_test(experiments_reduced experiments_test.sh experiments 600)
+# A dataset on a real single-node Slurm cluster the test starts and stops itself
+# (docs/cluster.md).
+il_add_script_test(slurm_dataset slurm_test.sh slurm 900 SKIPPABLE)
 
 # Consumers of the library as users build them (docs/embedding.md): examples/consumer
 # against the installed package, and an add_subdirectory() project that links il::landscape
