@@ -300,7 +300,10 @@ void compareDescriptors(const DatasetFolder& ds, const AnalysisArgs& a,
   for (const std::string& name : names) {
     AnalysisArgs one = a;
     one.descriptor = name;
-    if (name != "signature") one.weights.clear(), one.weights_file.clear();
+    if (name != "signature") {  // the weights given are the signature's
+      one.weights.clear();
+      one.weights_file.clear();
+    }
     const auto r = analysis::evaluateRetrieval(datasetDistances(ds, one, common), ds.labels);
     curves.push_back({name + " (mAP " + num(r.map) + ")", r.recall_levels, r.precision_at});
     for (std::size_t l = 0; l < r.recall_levels.size(); ++l)

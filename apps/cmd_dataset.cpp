@@ -73,8 +73,7 @@ scenes::DatasetSpec specFromArgs(const DatasetArgs& a, const CommonOptions& comm
       }
     }
     // A library spec by name ("seating"), as `landscape list` shows them, or a file.
-    const fs::path library =
-        scenes::sceneLibraryDir().parent_path() / "datasets" / (a.spec + ".json");
+    const fs::path library = scenes::datasetLibraryDir() / (a.spec + ".json");
     std::error_code ec;
     const bool byName = !fs::exists(a.spec, ec) && a.spec.find('/') == std::string::npos &&
                         fs::is_regular_file(library, ec);
@@ -172,7 +171,8 @@ void printStability(const scenes::DatasetSpec& spec, const DatasetArgs& args,
 void runDatasetCommand(const DatasetArgs& args, const CommonOptions& common) {
   if (args.output.empty()) throw ConfigError("dataset: -o/--output is required");
   const scenes::DatasetSpec spec = specFromArgs(args, common);
-  if (const std::size_t items = scenes::datasetItems(spec).size(); args.stability > items) {
+  const std::size_t items = scenes::datasetItems(spec).size();
+  if (args.stability > items) {
     throw ConfigError("--stability " + std::to_string(args.stability) + ": the dataset has " +
                       std::to_string(items) + " items");
   }
@@ -182,8 +182,7 @@ void runDatasetCommand(const DatasetArgs& args, const CommonOptions& common) {
       throw ConfigError("--stability runs after a local run; run it once the cluster has merged");
     // Custom driver types come along: the tasks run this very binary. --threads gives way
     // to --cpus-per-task.
-    submitDatasetToSlurm(args.output, taskCommand(args, common), scenes::datasetItems(spec).size(),
-                         args.slurm);
+    submitDatasetToSlurm(args.output, taskCommand(args, common), items, args.slurm);
     return;
   }
   scenes::DatasetRunOptions options;

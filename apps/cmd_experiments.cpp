@@ -33,6 +33,7 @@ struct Context {
   fs::path out;  ///< OUT/<experiment>
   bool reduced = false;
   const CommonOptions& common;
+  Clock::time_point start = Clock::now();  ///< result.md gives the time since
 };
 
 struct Experiment {
@@ -48,8 +49,7 @@ std::string fixed(double v, int digits = 3) {
 }
 
 scenes::DatasetSpec librarySpec(const std::string& name) {
-  return scenes::loadDatasetSpec(scenes::sceneLibraryDir().parent_path() / "datasets" /
-                                 (name + ".json"));
+  return scenes::loadDatasetSpec(scenes::datasetLibraryDir() / (name + ".json"));
 }
 
 /// Runs (or resumes) `spec` into `dir` and reads the folder back.
@@ -69,8 +69,8 @@ scenes::DatasetFolder runSpec(const scenes::DatasetSpec& spec, const fs::path& d
   return scenes::readDatasetFolder(dir);
 }
 
-void writeResult(const Context& c, const std::string& title, const std::string& body,
-                 double seconds) {
+void writeResult(const Context& c, const std::string& title, const std::string& body) {
+  const double seconds = std::chrono::duration<double>(Clock::now() - c.start).count();
   std::ostringstream md;
   md << "# " << title << "\n\n"
      << (c.reduced ? "Reduced run (`--reduced`, what the test suite checks); " : "Full run; ")
@@ -93,7 +93,6 @@ std::string family(const std::string& item) {
 }
 
 void orientation(const Context& c) {
-  const auto start = Clock::now();
   scenes::DatasetSpec spec = librarySpec("orientation_grasp");
   if (c.reduced) {
     spec.variants.clear();
@@ -156,14 +155,12 @@ void orientation(const Context& c) {
           "Where we differ: our hand grasps a procedural mug and bottle; a tilt (T2) changes where "
           "the grasp meets the object, and the mug's handle breaks the symmetry that makes the "
           "bottle's T1 nearly free. `distances.svg` is the matrix, `orientation.csv` the "
-          "figures.\n",
-      std::chrono::duration<double>(Clock::now() - start).count());
+          "figures.\n");
 }
 
 // --- retrieval ---------------------------------------------------------------------------
 
 void retrievalExperiment(const Context& c) {
-  const auto start = Clock::now();
   std::vector<std::string> datasets = {"pour_containers", "body", "seating"};
   if (c.reduced) datasets = {"body", "seating"};
   std::ostringstream csv, table;
@@ -199,14 +196,12 @@ void retrievalExperiment(const Context& c) {
                   "Where we differ: our datasets are small and procedural (9-12 items of 3 "
                   "classes); IBS and ICON are not implemented. Where the classes are defined "
                   "by the interaction (`pour_containers`, `body`) the geometry baselines fall "
-                  "behind; on `seating` the furniture differs in shape, and LFD comes close.\n",
-              std::chrono::duration<double>(Clock::now() - start).count());
+                  "behind; on `seating` the furniture differs in shape, and LFD comes close.\n");
 }
 
 // --- prediction --------------------------------------------------------------------------
 
 void predictionExperiment(const Context& c) {
-  const auto start = Clock::now();
   const scenes::DatasetFolder ds = runSpec(librarySpec("body"), c.out / "body", c.common);
   const auto sigs = scenes::readDatasetSignatures(ds);
   const auto results = analysis::evaluatePrediction(sigs, ds.labels, {}, ds.items);
@@ -236,8 +231,7 @@ void predictionExperiment(const Context& c) {
                   "\nThe paper: \"with only one segment available we achieve a precision of 60 % "
                   "with a recall of 50 %\", rising as more spans become available.\n\n"
                   "Where we differ: a procedural humanoid on procedural furniture, 12 items "
-                  "against the paper's motion-capture and animation set.\n",
-              std::chrono::duration<double>(Clock::now() - start).count());
+                  "against the paper's motion-capture and animation set.\n");
 }
 
 // --- settings sweeps: parameters, field resolution ---------------------------------------
@@ -248,19 +242,12 @@ void predictionExperiment(const Context& c) {
 std::vector<landscape::Signature> mutatedSignatures(
     const scenes::DatasetSpec& spec, const std::function<void(scenes::Scene&)>& mutate,
     const std::string& stage, const CommonOptions& common) {
-  std::map<fs::path, scenes::Scene> templates;
+  scenes::ItemRunner runner(spec, common.drivers);
   const auto items = scenes::datasetItems(spec);
   const ProgressFn progress = makeProgressPrinter(common.quiet);
   std::vector<landscape::Signature> out;
   for (const auto& item : items) {
-    const scenes::DatasetObject& object = spec.objects[item.object_index];
-    const fs::path& path = spec.templateOf(object);
-    if (!templates.count(path)) templates.emplace(path, scenes::loadScene(path, common.drivers));
-    scenes::Scene scene = scenes::itemScene(templates.at(path), spec, object, item.variant);
-    mutate(scene);
-    scenes::RunOptions o;
-    o.seed = item.seed;
-    out.push_back(scenes::runScene(scene, o).signature);
+    out.push_back(runner.signature(item, item.seed, mutate));
     report(progress, stage, double(out.size()) / double(items.size()));
   }
   return out;
@@ -282,7 +269,6 @@ struct Sweep {
 
 /// Runs `body` (sit / lie / walk) once per value of the sweep: mAP and ratio per value.
 void runSweep(const Context& c, const Sweep& w, const std::string& file) {
-  const auto start = Clock::now();
   const scenes::DatasetSpec spec = librarySpec("body");
   std::vector<std::string> labels;
   for (const auto& item : scenes::datasetItems(spec))
@@ -311,8 +297,7 @@ void runSweep(const Context& c, const Sweep& w, const std::string& file) {
                   " with everything else as in the templates; retrieval mAP and the "
                   "external / internal mean distance ratio (higher separates better).\n\n" +
                   table.str() + "\nThe paper: " + w.paper + "\n\nWhere we differ: " + w.differ +
-                  "\n",
-              std::chrono::duration<double>(Clock::now() - start).count());
+                  "\n");
 }
 
 void parameters(const Context& c) {
@@ -358,7 +343,6 @@ void fieldResolution(const Context& c) {
 // --- two drivers -------------------------------------------------------------------------
 
 void twoDrivers(const Context& c) {
-  const auto start = Clock::now();
   // pour_and_grasp_cup on seeded cups, with its fluid (driver 0), its hand (driver 1) or both:
   // one scene, so that all signatures compare.
   scenes::DatasetSpec spec;
@@ -418,14 +402,12 @@ void twoDrivers(const Context& c) {
                   "clustering of the interactions when two motion drivers are used\".\n\n"
                   "Where we differ: our hand is procedural and our fluid is our SPH solver; the "
                   "paper shows the embedding without numbers, so the ratios (external over "
-                  "internal mean distance, per configuration) are ours.\n",
-              std::chrono::duration<double>(Clock::now() - start).count());
+                  "internal mean distance, per configuration) are ours.\n");
 }
 
 // --- speed ------------------------------------------------------------------------------
 
 void speed(const Context& c) {
-  const auto start = Clock::now();
   const std::vector<std::string> actions =
       c.reduced ? std::vector<std::string>{"sit_chair"}
                 : std::vector<std::string>{"sit_chair", "lie_bed", "walk_floor"};
@@ -487,14 +469,12 @@ void speed(const Context& c) {
                   "a switch that allows to further differentiate subtle variations\".\n\n"
                   "Where we differ: the paper's speed comparison with ICON and its static-"
                   "snapshot baseline (poses sampled at relative times, blind to speed by "
-                  "construction) are not reproduced; the actions are the procedural humanoid's.\n",
-              std::chrono::duration<double>(Clock::now() - start).count());
+                  "construction) are not reproduced; the actions are the procedural humanoid's.\n");
 }
 
 // --- timing ------------------------------------------------------------------------------
 
 void timing(const Context& c) {
-  const auto start = Clock::now();
   std::vector<std::string> names = {"sit_chair", "grasp_cup_side", "sweep_chair", "pour_cup",
                                     "wind_car"};
   if (c.reduced) names = {"sit_chair", "sweep_chair"};
@@ -530,8 +510,7 @@ void timing(const Context& c) {
                   "sensors at octree levels 6-10, 79k-991k trajectory samples, motion drivers "
                   "sampled in 80-600 s, signatures in 0.34-2.82 s.\n\n"
                   "Where we differ: our scenes are shorter (2.4-5 s captures against the "
-                  "paper's ~60 s), so fewer samples, and simulation and tracking run together.\n",
-              std::chrono::duration<double>(Clock::now() - start).count());
+                  "paper's ~60 s), so fewer samples, and simulation and tracking run together.\n");
 }
 
 const std::vector<Experiment>& experiments() {

@@ -277,7 +277,7 @@ std::string firstSentence(const std::string& text) {
 /// `landscape list`: the library's scenes and dataset specs, each with its description.
 void listLibrary() {
   const std::filesystem::path scenesDir = scenes::sceneLibraryDir();
-  const std::filesystem::path datasetsDir = scenesDir.parent_path() / "datasets";
+  const std::filesystem::path datasetsDir = scenes::datasetLibraryDir();
   const auto print = [](const std::filesystem::path& dir, const char* title, const char* use) {
     std::vector<std::filesystem::path> files;
     std::error_code ec;

@@ -444,6 +444,19 @@ Scene itemScene(const Scene& templ, const DatasetSpec& spec, const DatasetObject
   return s;
 }
 
+landscape::Signature ItemRunner::signature(const DatasetItem& item, std::uint64_t seed,
+                                           const std::function<void(Scene&)>& change) {
+  const DatasetObject& object = spec_.objects.at(item.object_index);
+  const std::filesystem::path& path = spec_.templateOf(object);
+  auto templ = templates_.find(path);
+  if (templ == templates_.end()) templ = templates_.emplace(path, loadScene(path, drivers_)).first;
+  Scene scene = itemScene(templ->second, spec_, object, item.variant);
+  if (change) change(scene);
+  RunOptions o;
+  o.seed = seed;
+  return runScene(scene, o).signature;
+}
+
 DatasetSpec loadDatasetSpec(const fs::path& path) {
   std::error_code ec;  // a name the system refuses (too long) is a missing file
   if (!fs::exists(path, ec)) throw IoError(path.string() + ": no such dataset spec file");

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -140,6 +141,24 @@ std::vector<DatasetItem> datasetItems(const DatasetSpec& spec);
 /// @throw IoError / DataError / ConfigError when the object cannot be read or placed.
 Scene itemScene(const Scene& templ, const DatasetSpec& spec, const DatasetObject& object,
                 const Arrangement& variant);
+
+/// @brief Runs single items of a dataset outside its folder, writing nothing: the scene an
+/// item runs (itemScene), changed by `change` when given, with `seed` for the run. For
+/// settings a dataset does not override (experiments) and for re-runs with another seed
+/// (measureStability). Each template is loaded once.
+class ItemRunner {
+ public:
+  ItemRunner(const DatasetSpec& spec, DriverRegistry drivers = {})
+      : spec_(spec), drivers_(std::move(drivers)) {}
+  /// @throw as loadScene, itemScene and runScene.
+  landscape::Signature signature(const DatasetItem& item, std::uint64_t seed,
+                                 const std::function<void(Scene&)>& change = {});
+
+ private:
+  const DatasetSpec& spec_;
+  DriverRegistry drivers_;
+  std::map<std::filesystem::path, Scene> templates_;
+};
 
 /// What happened to one item; the first fields are the keys of an index.jsonl line.
 struct ItemRecord {

@@ -1,13 +1,13 @@
 #include "il/scenes/dataset_stability.h"
 
+#include <cmath>
 #include <map>
 
 #include "il/analysis/distance_matrix.h"
+#include "il/analysis/embedding.h"
 #include "il/core/error.h"
 #include "il/core/random.h"
-#include "il/landscape/signature_io.h"
 #include "il/scenes/dataset_folder.h"
-#include "il/scenes/runner.h"
 
 namespace il::scenes {
 
@@ -22,44 +22,36 @@ StabilityReport measureStability(const DatasetSpec& spec, const fs::path& dir, s
   std::map<std::string, DatasetItem> byId;
   for (const DatasetItem& item : datasetItems(spec)) byId.emplace(item.id, item);
 
+  const auto own = readDatasetSignatures(folder);
   StabilityReport r;
-  std::map<fs::path, Scene> templates;
+  ItemRunner runner(spec, drivers);
   for (std::size_t k = 0; k < sample; ++k) {
     const std::size_t i = k * folder.size() / sample;  // evenly over the item order
     const auto found = byId.find(folder.items[i]);
     if (found == byId.end())
       throw ConfigError("--stability: " + dir.string() + " holds item " + folder.items[i] +
                         ", which the spec does not make");
-    const DatasetItem& item = found->second;
-    const DatasetObject& object = spec.objects[item.object_index];
-    const fs::path& path = spec.templateOf(object);
-    if (!templates.count(path)) templates.emplace(path, loadScene(path, drivers));
-    RunOptions o;
-    o.seed = Rng::mix(item.seed, 1);
     const landscape::Signature again =
-        runScene(itemScene(templates.at(path), spec, object, item.variant), o).signature;
-    const landscape::Signature own = landscape::readSignature(folder.signatures[i]);
-    r.items.push_back({folder.items[i], folder.labels[i], landscape::distance(own, again)});
+        runner.signature(found->second, Rng::mix(found->second.seed, 1));
+    r.items.push_back({folder.items[i], folder.labels[i], landscape::distance(own[i], again)});
     r.mean_seed_distance += r.items.back().distance / double(sample);
     report(progress, "stability", double(k + 1) / double(sample));
   }
 
-  const auto d = analysis::signatureDistanceMatrix(readDatasetSignatures(folder));
-  double within = 0, all = 0;
-  std::size_t withinPairs = 0, allPairs = 0;
-  for (std::size_t i = 0; i < folder.size(); ++i) {
-    for (std::size_t j = i + 1; j < folder.size(); ++j) {
-      all += d(i, j);
-      ++allPairs;
-      if (!folder.labels[i].empty() && folder.labels[i] == folder.labels[j]) {
-        within += d(i, j);
-        ++withinPairs;
-      }
-    }
+  // The class spread: the mean over same-label pairs (classDistanceRatios' overall internal
+  // mean), or over all pairs when no label has two items.
+  const auto d = analysis::signatureDistanceMatrix(own);
+  const double within = analysis::classDistanceRatios(d, folder.labels).overall.internal_mean;
+  r.within_class = std::isfinite(within);
+  if (r.within_class) {
+    r.within_class_mean = within;
+  } else {
+    double all = 0;
+    for (std::size_t i = 0; i < folder.size(); ++i)
+      for (std::size_t j = i + 1; j < folder.size(); ++j) all += d(i, j);
+    const std::size_t pairs = folder.size() * (folder.size() - 1) / 2;
+    r.within_class_mean = pairs ? all / double(pairs) : 0.0;
   }
-  r.within_class = withinPairs > 0;
-  r.within_class_mean =
-      r.within_class ? within / double(withinPairs) : (allPairs ? all / double(allPairs) : 0.0);
   r.figure = r.within_class_mean > 0 ? r.mean_seed_distance / r.within_class_mean : 0.0;
   return r;
 }

@@ -544,6 +544,10 @@ std::filesystem::path sceneLibraryDir() {
   return IL_SCENE_LIBRARY_DIR;
 }
 
+std::filesystem::path datasetLibraryDir() {
+  return sceneLibraryDir().parent_path() / "datasets";
+}
+
 std::filesystem::path resolveScenePath(const std::string& nameOrPath) {
   std::error_code ec;  // a name the system refuses (too long) is no scene, not a throw
   if (std::filesystem::exists(nameOrPath, ec)) return nameOrPath;

@@ -200,6 +200,8 @@ std::string applyOverrides(const std::string& text, const std::vector<std::strin
 /// `../share/interaction_landscapes/scenes/library` beside the running program when it
 /// exists (an installed tree), else the source tree's scenes/library.
 std::filesystem::path sceneLibraryDir();
+/// Folder of the built-in dataset specs: `datasets/` beside the scene library.
+std::filesystem::path datasetLibraryDir();
 /// Resolves a scene argument: an existing path, or a library scene name ("sweep_chair").
 std::filesystem::path resolveScenePath(const std::string& nameOrPath);
 
