@@ -3,6 +3,7 @@
 /// @brief Strict JSON parsing for every JSON file the project reads (scenes, dataset specs
 /// and folders, signatures, weights, D2 descriptors).
 
+#include <filesystem>
 #include <set>
 #include <string>
 #include <string_view>
@@ -10,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "il/core/atomic_file.h"
 #include "il/core/error.h"
 
 namespace il {
@@ -39,6 +41,16 @@ std::vector<Json> parseJsonLines(std::string_view text, const std::string& sourc
     text.remove_prefix(end + 1);
   }
   return out;
+}
+
+/// @brief The values of a JSON Lines file (parseJsonLines); none when the file does not
+/// exist (a dataset folder before its first item). @throw IoError as readFile and
+/// parseJsonLines.
+template <typename Json = nlohmann::json>
+std::vector<Json> readJsonLinesFile(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return {};
+  return parseJsonLines<Json>(readFile(path), path.string());
 }
 
 /// @brief `j[key]`. @throw IoError "<source>: /<key> is required" when `j` is not an object

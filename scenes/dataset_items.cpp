@@ -137,11 +137,6 @@ Json readJson(const fs::path& path) {
   return parseJson<Json>(readFile(path), path.string());
 }
 
-std::vector<Json> readJsonLines(const fs::path& path) {
-  if (!fs::exists(path)) return {};
-  return parseJsonLines<Json>(readFile(path), path.string());
-}
-
 void writeJsonLines(const fs::path& path, const std::vector<Json>& lines) {
   std::string text;
   for (const Json& j : lines) text += j.dump() + "\n";
@@ -257,7 +252,7 @@ DatasetSummary runDataset(const DatasetSpec& spec, const DatasetRunOptions& opti
   fs::remove_all(dir / "tmp", ec);
 
   std::map<std::string, Json> oldTimings;
-  for (const Json& t : readJsonLines(dir / "timings.jsonl")) {
+  for (const Json& t : readJsonLinesFile<Json>(dir / "timings.jsonl")) {
     if (t.contains("item")) oldTimings[t["item"].get<std::string>()] = t;
   }
 
@@ -364,7 +359,7 @@ DatasetSummary mergeDatasets(const std::vector<fs::path>& shards, const fs::path
   std::map<std::string, Json> timingByItem;
   for (std::size_t k = 0; k < shards.size(); ++k) {
     const std::size_t index = manifests[k]["shard"]["index"].get<std::size_t>();
-    for (const Json& line : readJsonLines(shards[k] / "index.jsonl")) {
+    for (const Json& line : readJsonLinesFile<Json>(shards[k] / "index.jsonl")) {
       const auto ordinal = line.at("ordinal").get<std::size_t>();
       if (ordinal % count != index || ordinal >= total) {
         throw ConfigError("merge: " + shards[k].string() + "/index.jsonl holds item " +
@@ -373,7 +368,7 @@ DatasetSummary mergeDatasets(const std::vector<fs::path>& shards, const fs::path
       }
       lines[ordinal] = {line, k};
     }
-    for (const Json& t : readJsonLines(shards[k] / "timings.jsonl")) {
+    for (const Json& t : readJsonLinesFile<Json>(shards[k] / "timings.jsonl")) {
       timingByItem[t.at("item").get<std::string>()] = t;
     }
   }

@@ -14,12 +14,6 @@ using Json = nlohmann::json;
 
 namespace {
 
-std::vector<Json> readLines(const fs::path& path) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) return {};
-  return parseJsonLines(readFile(path), path.string());
-}
-
 std::string text(const Json& j, const char* key) {
   return j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : std::string();
 }
@@ -58,7 +52,7 @@ ShardStatus readShardStatus(const fs::path& folder, std::size_t index, std::size
     }
   }
   s.expected = shardItemCount(items, index, count);
-  for (const Json& line : readLines(folder / "index.jsonl")) {
+  for (const Json& line : readJsonLinesFile(folder / "index.jsonl")) {
     const std::string status = text(line, "status");
     if (status == "done") {
       ++s.done;
@@ -72,7 +66,7 @@ ShardStatus readShardStatus(const fs::path& folder, std::size_t index, std::size
   if (s.done + s.failed > s.expected)
     throw IoError((folder / "index.jsonl").string() + ": " + std::to_string(s.done + s.failed) +
                   " items listed, but the shard has " + std::to_string(s.expected));
-  for (const Json& line : readLines(folder / "timings.jsonl")) {
+  for (const Json& line : readJsonLinesFile(folder / "timings.jsonl")) {
     if (text(line, "status") != "done" || !line.contains("seconds")) continue;
     const Json& seconds = line["seconds"];
     if (seconds.contains("item") && seconds["item"].is_number()) {
