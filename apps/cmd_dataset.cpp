@@ -206,6 +206,12 @@ void runDatasetCommand(const DatasetArgs& args, const CommonOptions& common) {
                 << (r.skipped ? "done earlier" : r.status)
                 << (r.skipped ? "" : " in " + formatSeconds(r.seconds)) << eta << "\n";
       if (r.status == "failed") std::cerr << "  reason: " << r.error << "\n";
+      for (const std::string& w : r.warnings) std::cerr << "  warning: " << w << "\n";
+    };
+  } else {
+    options.on_item = [](const scenes::ItemRecord& r, std::size_t, std::size_t) {
+      for (const std::string& w : r.warnings)
+        std::cerr << "dataset: " << r.item << ": warning: " << w << "\n";
     };
   }
   const scenes::DatasetSummary summary = scenes::runDataset(spec, options);

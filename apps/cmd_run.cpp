@@ -93,6 +93,7 @@ void printPlan(const scenes::Scene& scene, const scenes::ScenePlan& plan) {
       "  samples           at most %s (every motion particle in the space at every "
       "frame)\n",
       formatBytes(plan.sample_bytes_bound).c_str());
+  for (const std::string& w : plan.warnings) std::printf("  warning: %s\n", w.c_str());
 }
 
 scenes::Scene loadRunScene(const RunArgs& args, const CommonOptions& common) {
@@ -114,6 +115,7 @@ void runScene(const RunArgs& args, const CommonOptions& common) {
   options.seed = common.seed;
   options.write_visuals = !args.no_visuals;
   options.progress = makeProgressPrinter(common.quiet);
+  options.warn = [](const std::string& w) { std::cerr << "warning: " << w << "\n"; };
   const scenes::RunResult result = scenes::runScene(scene, options);
   const auto& sig = result.signature;
   std::cout << "scene " << scene.name << ": " << sig.stats.sensors << " sensors, " << result.samples

@@ -25,6 +25,16 @@ double TriangleMesh::area() const {
   return sum;
 }
 
+double TriangleMesh::signedVolume() const {
+  double v = 0.0;
+  for (const auto& t : triangles) {
+    const Vec3d a = vertices[t[0]].cast<double>(), b = vertices[t[1]].cast<double>(),
+                c = vertices[t[2]].cast<double>();
+    v += a.dot(b.cross(c)) / 6.0;
+  }
+  return v;
+}
+
 Vec3f TriangleMesh::faceNormal(std::size_t t) const {
   const auto& tri = triangles[t];
   const Vec3f& a = vertices[tri[0]];

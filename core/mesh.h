@@ -26,6 +26,9 @@ struct TriangleMesh {
   Aabb bounds() const;
   /// Total surface area (sum of triangle areas).
   double area() const;
+  /// Signed enclosed volume (divergence theorem over the triangles): positive for a closed
+  /// surface wound outwards (counter-clockwise seen from outside), meaningless for an open one.
+  double signedVolume() const;
   /// Area of triangle t.
   float triangleArea(std::size_t t) const;
   /// Unit face normal of triangle t by the right-hand rule; zero for a degenerate triangle.

@@ -426,11 +426,16 @@ Scene itemScene(const Scene& templ, const DatasetSpec& spec, const DatasetObject
     }
     content.updateFile(object.resolved);
   }
-  const Aabb bounds = templ.object.load().bounds();
-  mesh.transform = placementTransform(mesh.load(), bounds, spec.placement, variant);
+  const TriangleMesh templateObject = templ.object.load();
+  const Aabb bounds = templateObject.bounds();
+  std::optional<Eigen::Vector2d> anchor;  // bounds: placementTransform's own centre
+  if (spec.placement.anchor != Anchor::Bounds) {
+    anchor = anchorPoint(templateObject, spec.placement.anchor);
+  }
+  mesh.transform = placementTransform(mesh.load(), bounds, spec.placement, variant, anchor);
   s.object = mesh;
-  orbitDrivers(s.drivers, variant.orbit_deg, bounds.center().x(), bounds.center().y(),
-               templ.source.string());
+  orbitDrivers(s.drivers, variant.orbit_deg, anchor ? anchor->x() : bounds.center().x(),
+               anchor ? anchor->y() : bounds.center().y(), templ.source.string());
   if (spec.field_mode) s.encoder.field_mode = *spec.field_mode;
 
   Hasher h;
@@ -483,6 +488,9 @@ DatasetSpec loadDatasetSpec(const fs::path& path) {
   root.optional("fit", fit);
   spec.placement.fit = fitRuleFromName(fit, file + ": /fit");
   root.optional("units", spec.placement.units);
+  std::string anchor(anchorName(spec.placement.anchor));
+  root.optional("anchor", anchor);
+  spec.placement.anchor = anchorFromName(anchor, file + ": /anchor");
   if (root.has("field_mode")) {
     std::string mode;
     root.optional("field_mode", mode);

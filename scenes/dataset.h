@@ -169,6 +169,8 @@ struct ItemRecord {
   std::string status;         ///< "done" or "failed"
   std::string signature, mesh, error, scene_hash;
   std::uint64_t seed = 0;
+  /// sceneWarnings() of the item's scene (also in its item.json); empty when skipped.
+  std::vector<std::string> warnings;
   RunTimings timings;    ///< zero when skipped or failed early
   double seconds = 0.0;  ///< wall time of the item in this run (0 when skipped)
   bool skipped = false;  ///< done by an earlier run

@@ -100,6 +100,7 @@ Json manifest(const DatasetSpec& spec, const std::vector<Scene>& templates, std:
       {"placement",
        {{"up", upAxisName(spec.placement.up)},
         {"fit", fitRuleName(spec.placement.fit)},
+        {"anchor", anchorName(spec.placement.anchor)},
         {"units", spec.placement.units}}},
       {"field_mode", landscape::fieldModeName(spec.field_mode.value_or(templ.encoder.field_mode))},
       {"objects", objects},
@@ -183,6 +184,7 @@ void runItem(const Scene& scene, const DatasetItem& item, ItemRecord& r, const f
   options.write_preview = true;
   const RunResult result = runScene(scene, options);
   r.timings = result.timings;
+  r.warnings = result.warnings;
   // run.json holds timings and the thread count: it would make items/ differ between runs.
   fs::remove(tmp / "run.json");
   const auto start = Clock::now();
@@ -195,6 +197,7 @@ void runItem(const Scene& scene, const DatasetItem& item, ItemRecord& r, const f
   j["placement"] = {{"translate", t.translate}, {"rotate_deg", t.rotate_deg}, {"scale", t.scale}};
   j["samples"] = result.samples;
   j["sensors"] = result.signature.stats.sensors;
+  if (!r.warnings.empty()) j["warnings"] = r.warnings;
   writeTextAtomically(tmp / "item.json", j.dump(2) + "\n");
   r.timings.write += secondsSince(start);
   std::error_code ec;

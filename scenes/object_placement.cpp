@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "il/core/error.h"
+#include "il/core/mesh_probes.h"
 
 namespace il::scenes {
 namespace {
@@ -176,6 +177,23 @@ FitRule fitRuleFromName(std::string_view name, const std::string& where) {
                     "' (valid: largest_extent, height, none)");
 }
 
+std::string_view anchorName(Anchor a) {
+  return a == Anchor::Opening ? "opening" : "bounds";
+}
+
+Anchor anchorFromName(std::string_view name, const std::string& where) {
+  if (name == "bounds") return Anchor::Bounds;
+  if (name == "opening") return Anchor::Opening;
+  throw ConfigError(where + " is '" + std::string(name) + "' (valid: bounds, opening)");
+}
+
+Eigen::Vector2d anchorPoint(const TriangleMesh& mesh, Anchor anchor) {
+  if (anchor == Anchor::Opening) {
+    if (const std::optional<Opening> o = findOpening(mesh)) return {o->x, o->y};
+  }
+  return mesh.bounds().cast<double>().center().head<2>();
+}
+
 void PlacementSettings::validate(const std::string& path) const {
   // The same list as MeshSpec's units (scene.cpp keeps its converter private).
   static const std::array<std::string_view, 5> kUnits{"m", "cm", "mm", "in", "ft"};
@@ -258,8 +276,8 @@ std::array<double, 3> degreesFromRotation(const Eigen::Matrix3d& rotation) {
 }
 
 TransformSpec placementTransform(const TriangleMesh& fileMesh, const Aabb& templateBounds,
-                                 const PlacementSettings& settings,
-                                 const Arrangement& arrangement) {
+                                 const PlacementSettings& settings, const Arrangement& arrangement,
+                                 std::optional<Eigen::Vector2d> templateAnchor) {
   if (fileMesh.vertices.empty()) throw DataError("placement: the object has no vertices");
   if (templateBounds.isEmpty()) throw DataError("placement: the template object is empty");
   const Eigen::Matrix3d up = upRotation(settings.up);
@@ -277,12 +295,19 @@ TransformSpec placementTransform(const TriangleMesh& fileMesh, const Aabb& templ
     if (!(height > 0.0)) throw DataError("placement: the object's bounding box has zero height");
     scale = target.sizes().z() / height;
   }
-  // Canonical: scaled, centred in x/y on the template's centre, min z on its floor.
-  const Vec3d floorCentre(target.center().x(), target.center().y(), target.min().z());
-  const Vec3d t0 = floorCentre - scale * Vec3d(box.center().x(), box.center().y(), box.min().z());
-  // Variant: turn about the centre of the placed box, so that the turn about the vertical
-  // axis keeps the centre and a tilt leans the object in place; a tilt lifts or sinks it, so
-  // stand it on the floor again.
+  // Canonical: scaled, its anchor on the template's anchor in x/y, min z on the floor.
+  Eigen::Vector2d objectAnchor = box.center().head<2>();
+  if (settings.anchor != Anchor::Bounds) {
+    TriangleMesh turned = fileMesh;
+    for (Vec3f& v : turned.vertices) v = (up * v.cast<double>()).cast<float>();
+    objectAnchor = anchorPoint(turned, settings.anchor);
+  }
+  const Eigen::Vector2d to = templateAnchor.value_or(target.center().head<2>());
+  const Vec3d floorCentre(to.x(), to.y(), target.min().z());
+  const Vec3d t0 = floorCentre - scale * Vec3d(objectAnchor.x(), objectAnchor.y(), box.min().z());
+  // Variant: turn about the anchor at half the placed height, so that the turn about the
+  // vertical axis keeps the anchor and a tilt leans the object in place; a tilt lifts or
+  // sinks it, so stand it on the floor again.
   const Vec3d pivot = floorCentre + Vec3d(0, 0, 0.5 * scale * box.sizes().z());
   const Eigen::Matrix3d variant = arrangementRotation(arrangement);
   const Eigen::Matrix3d rotation = variant * up;

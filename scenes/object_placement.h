@@ -6,12 +6,14 @@
 /// The rule (docs/dataset_format.md, "Placement"): the object file is turned so that its up
 /// axis becomes +z, scaled uniformly so that its bounding box matches the template object's
 /// by the fit rule, centred in x/y on the template object's bounding-box centre and stood on
-/// the template object's floor (its min z). A variant then turns the placed object about the
-/// centre of its placed bounding box: about the vertical axis (`rot_`), or about the world x
-/// or y axis (`tilt_x_`, `tilt_y_`), after which it is stood on the floor again; or it moves
-/// the drivers around the vertical axis through that centre (`orbit_`).
+/// the template object's floor (its min z); with the opening anchor, the object's opening is
+/// centred on the template object's opening instead. A variant then turns the placed object about
+/// the centre of its placed bounding box: about the vertical axis (`rot_`), or about the world x or
+/// y axis (`tilt_x_`, `tilt_y_`), after which it is stood on the floor again; or it moves the
+/// drivers around the vertical axis through that centre (`orbit_`).
 
 #include <array>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -39,10 +41,25 @@ std::string_view fitRuleName(FitRule f);
 /// @throw ConfigError naming `where` and the value (valid: largest_extent, height, none).
 FitRule fitRuleFromName(std::string_view name, const std::string& where);
 
+/// Which point of an object goes where the template's object had the same point (x/y).
+enum class Anchor {
+  Bounds,  ///< the bounding box's centre
+  /// The centre of the opening seen from above (findOpening, core/mesh_probes.h): a pour
+  /// keeps a mug's cavity under the nozzle, wherever its handle puts the bounding box.
+  /// An object without an opening (a closed box, a dome) uses its bounding box's centre.
+  Opening
+};
+std::string_view anchorName(Anchor a);
+/// @throw ConfigError naming `where` and the value (valid: bounds, opening).
+Anchor anchorFromName(std::string_view name, const std::string& where);
+/// @brief The x/y point of `mesh` (z up) that `anchor` names.
+Eigen::Vector2d anchorPoint(const TriangleMesh& mesh, Anchor anchor);
+
 /// How collection objects are put into the template's frame.
 struct PlacementSettings {
   UpAxis up = UpAxis::Z;
   FitRule fit = FitRule::LargestExtent;
+  Anchor anchor = Anchor::Bounds;
   /// Unit of the object files' coordinates: "m", "cm", "mm", "in", "ft" (matters for fit none).
   std::string units = "m";
 
@@ -78,9 +95,14 @@ struct Arrangement {
 /// @brief The transform that places `fileMesh` (as loaded, in file units) canonically into the
 /// frame of a template object with bounds `templateBounds`, then applies `arrangement`'s
 /// rotate and tilts (orbit moves the drivers, see orbitDrivers).
+///
+/// The object's anchor point (settings.anchor) goes to `templateAnchor` in x/y, which is
+/// anchorPoint() of the template's object; by default the centre of `templateBounds`. The
+/// variants turn about the vertical line through it.
 /// @throw DataError when either box is empty or degenerate for the fit rule (zero extent).
 TransformSpec placementTransform(const TriangleMesh& fileMesh, const Aabb& templateBounds,
-                                 const PlacementSettings& settings, const Arrangement& arrangement);
+                                 const PlacementSettings& settings, const Arrangement& arrangement,
+                                 std::optional<Eigen::Vector2d> templateAnchor = std::nullopt);
 
 /// @brief Rotates every driver by `degrees` about the vertical axis through (`axis_x`, `axis_y`).
 ///

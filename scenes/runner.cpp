@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <optional>
+#include <sstream>
 
 #include <tbb/global_control.h>
 #include <nlohmann/json.hpp>
@@ -12,6 +13,7 @@
 #include "il/analysis/signature_plot.h"
 #include "il/core/atomic_file.h"
 #include "il/core/error.h"
+#include "il/core/mesh_probes.h"
 #include "il/core/png.h"
 #include "il/core/random.h"
 #include "il/core/vtk.h"
@@ -79,6 +81,14 @@ std::unique_ptr<drivers::MotionDriver> makeSphDriver(const DriverInputs& in, std
     throw ConfigError(scene.source.string() + ": " +
                       (what.starts_with("/driver/") ? here + what.substr(7) : here + ": " + what));
   }
+}
+
+/// "0.0061 m": three significant digits are what a wall's thickness is known to.
+std::string metres(double v) {
+  std::ostringstream os;
+  os.precision(3);
+  os << v << " m";
+  return os.str();
 }
 
 std::unique_ptr<drivers::MotionDriver> makeDriver(const DriverInputs& in, std::size_t index,
@@ -253,6 +263,36 @@ nlohmann::json fluidReport(const FluidDrivers& fluids) {
 
 }  // namespace
 
+std::vector<std::string> sceneWarnings(const Scene& scene, const TriangleMesh& object) {
+  constexpr double kWarnFraction = 0.02;
+  std::vector<std::string> out;
+  for (std::size_t d = 0; d < scene.drivers.size(); ++d) {
+    const DriverSpec& spec = scene.drivers[d];
+    if (spec.type != "sph") continue;
+    const double diameter = 2.0 * spec.sph.solver.particle_radius;
+    const std::string where = scene.source.string() + ": /drivers/" + std::to_string(d);
+    const auto check = [&](const TriangleMesh& mesh, const std::string& what) {
+      // 5 % under 2r: walls built at exactly 2r (the pouring families) pass.
+      const ThinWalls thin = measureThinWalls(mesh, 0.95 * diameter);
+      if (thin.thin_fraction < kWarnFraction) return;
+      std::ostringstream os;
+      os << where << ": " << what
+         << " is thinner than the fluid particles' diameter 2r = " << metres(diameter) << " over "
+         << int(std::lround(100.0 * thin.thin_fraction)) << " % of its surface (median "
+         << metres(thin.median_thin_thickness)
+         << " there): the SPH boundary does not resolve such walls (thicken them, keep the "
+            "file's size with fit none, or lower solver/particle_radius)";
+      out.push_back(os.str());
+    };
+    if (spec.object_is_boundary) check(object, "the object's wall");
+    for (std::size_t k = 0; k < spec.boundaries.size(); ++k) {
+      const SphBoundarySpec& b = spec.boundaries[k];
+      if (!b.box) check(b.shape.load(), "boundaries/" + std::to_string(k) + "'s wall");
+    }
+  }
+  return out;
+}
+
 std::unique_ptr<drivers::MotionDriver> makeDrivers(const Scene& scene, std::uint64_t seed) {
   const TriangleMesh object = scene.object.load();
   return buildDrivers({scene, object, seed, {}}, nullptr);
@@ -304,6 +344,7 @@ ScenePlan planScene(const Scene& scene, std::optional<std::uint64_t> seed) {
   }
   plan.sample_bytes_bound =
       double(plan.frames) * double(motion) * double(sizeof(landscape::TrajectorySample));
+  plan.warnings = sceneWarnings(scene, object);
   return plan;
 }
 
@@ -317,6 +358,10 @@ RunResult runScene(const Scene& scene, const RunOptions& options) {
   const std::filesystem::path dir = output ? output->staging() : std::filesystem::path();
 
   const TriangleMesh object = scene.object.load();
+  result.warnings = sceneWarnings(scene, object);
+  if (options.warn) {
+    for (const std::string& w : result.warnings) options.warn(w);
+  }
   FluidDrivers fluids;
   auto driver =
       buildDrivers({scene, object, seed, visuals ? dir : std::filesystem::path()}, &fluids);

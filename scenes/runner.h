@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -28,6 +29,9 @@ struct RunOptions {
   /// RunResult (saliency, correspondence).
   bool keep_fields = false;
   ProgressFn progress;
+  /// Called with each of sceneWarnings() before the capture starts (they are also in
+  /// RunResult::warnings).
+  std::function<void(const std::string&)> warn;
 };
 
 struct RunResult {
@@ -35,6 +39,7 @@ struct RunResult {
   std::size_t samples = 0;
   std::size_t recorder_bytes = 0;
   RunTimings timings;
+  std::vector<std::string> warnings;  ///< sceneWarnings() of the run's scene
   /// Filled only with RunOptions::keep_fields: per active sensor, its full-capture cells
   /// (landscape::EncodeResult::fields), the sensors they index and the placed object mesh.
   std::vector<landscape::SensorCellData> fields;
@@ -69,8 +74,16 @@ struct ScenePlan {
   std::vector<DriverPlan> drivers;
   /// Recorder memory if every motion particle were inside the space at every frame.
   double sample_bytes_bound = 0;
+  std::vector<std::string> warnings;  ///< sceneWarnings()
 };
 ScenePlan planScene(const Scene& scene, std::optional<std::uint64_t> seed = std::nullopt);
+
+/// @brief What in a scene is likely to give a poor result without stopping it, one line
+/// each (empty when nothing): walls of an SPH driver's meshes (the placed `object` when it
+/// is a boundary, boundary meshes) thinner than the fluid particles' diameter 2r (less 5 %)
+/// over at least 2 % of their closed surface (measureThinWalls, core/mesh_probes.h). The fluid's
+/// boundary samples then sit closer than the solver resolves: docs/objects.md, "Thin walls".
+std::vector<std::string> sceneWarnings(const Scene& scene, const TriangleMesh& object);
 
 /// Builds the scene's drivers (a CompositeDriver when there are several), seeded from `seed`.
 std::unique_ptr<drivers::MotionDriver> makeDrivers(const Scene& scene, std::uint64_t seed);

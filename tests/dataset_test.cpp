@@ -8,10 +8,13 @@
 #include <filesystem>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "dataset_test_util.h"
 #include "il/core/atomic_file.h"
 #include "il/core/error.h"
 #include "il/core/folder_lock.h"
+#include "il/core/mesh_probes.h"
 #include "il/scenes/dataset_status.h"
 
 namespace il::scenes {
@@ -280,6 +283,64 @@ TEST(Dataset, SpecFileWithGlobLabelsAndVariantGenerators) {
   const DatasetSpec longSpec = loadDatasetSpec(root / "long_object.json");
   ASSERT_EQ(longSpec.objects.size(), 1u);
   EXPECT_THROW(itemScene(templ, longSpec, longSpec.objects[0], Arrangement{}), IoError);
+}
+
+TEST(Dataset, OpeningAnchorAndThinWallWarningsReachTheItems) {
+  const fs::path root = kDir / "inputs";
+  // A short pour into a half-size cup: a full-size cup fitted to it has 0.01 m walls,
+  // under the fluid's 2r = 0.02 m.
+  writeText(root / "pour.json", R"({
+  "name": "short_pour", "seed": 1,
+  "object": { "mesh": "builtin:cup", "transform": { "scale": 0.5 } },
+  "interaction_space": { "margin": 0.15 },
+  "drivers": [ { "type": "sph", "solver": { "particle_radius": 0.01 },
+    "emitters": [ { "type": "nozzle", "centre": [0, 0, 0.3], "direction": [0, 0, -1],
+                    "radius_metres": 0.03, "speed_metres_per_second": 1.0 } ],
+    "tracked_particle_count": 50 } ],
+  "capture": { "dt_seconds": 0.025, "duration_seconds": 0.05 },
+  "landscape": { "sensors": { "sample_distance": 0.05, "max_depth": 5 } }
+})");
+  writeText(root / "pour_spec.json", R"({ "template": "pour.json", "anchor": "opening",
+  "objects": ["builtin:cup", "builtin:cup_handle?seed=1"] })");
+  const DatasetSpec spec = loadDatasetSpec(root / "pour_spec.json");
+  EXPECT_EQ(spec.placement.anchor, Anchor::Opening);
+  // The mug's cavity lands on the template cup's axis (x = y = 0), not its bounding box.
+  const Scene templ = loadScene(spec.template_scene);
+  TriangleMesh mug = itemScene(templ, spec, spec.objects[1], {}).object.load();
+  const auto cavity = findOpening(mug);
+  ASSERT_TRUE(cavity);
+  EXPECT_NEAR(cavity->x, 0.0, 0.003);
+  EXPECT_NEAR(cavity->y, 0.0, 0.003);
+  EXPECT_GT(std::abs(mug.bounds().center().y()), 0.015f);  // the handle's pull
+
+  const fs::path dir = kDir / "thin_walls";
+  fs::remove_all(dir);
+  std::vector<std::string> warned;
+  const DatasetSummary s = run(spec, dir, {}, [&](const ItemRecord& r, std::size_t, std::size_t) {
+    warned.insert(warned.end(), r.warnings.begin(), r.warnings.end());
+  });
+  ASSERT_EQ(s.done, 2u);
+  ASSERT_EQ(warned.size(), 2u);
+  EXPECT_NE(warned[0].find("pour.json: /drivers/0: the object's wall is thinner"),
+            std::string::npos)
+      << warned[0];
+  const nlohmann::json item =
+      nlohmann::json::parse(readFile(dir / "items" / s.records[0].item / "item.json"));
+  EXPECT_EQ(item.at("warnings"), nlohmann::json::array({warned[0]}));
+  EXPECT_EQ(nlohmann::json::parse(readFile(dir / "dataset.json"))["placement"]["anchor"],
+            "opening");
+
+  writeText(root / "bad_spec.json", R"({ "template": "pour.json", "objects": ["builtin:cup"],
+  "anchor": "centre" })");
+  try {
+    loadDatasetSpec(root / "bad_spec.json");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(
+        std::string(e.what()).find("bad_spec.json: /anchor is 'centre' (valid: bounds, opening)"),
+        std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

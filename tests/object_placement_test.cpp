@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "il/core/error.h"
+#include "il/core/mesh_probes.h"
 #include "il/scenes/procedural.h"
 
 namespace il::scenes {
@@ -208,6 +209,53 @@ TEST(ObjectPlacement, DegreesFromRotationInvertsRotationFromDegrees) {
   const Eigen::Matrix3d back =
       rotationFromDegrees(degreesFromRotation(r)).cast<double>().toRotationMatrix();
   EXPECT_TRUE(r.isApprox(back, 1e-6));
+}
+
+TEST(ObjectPlacement, OpeningAnchorPutsTheCavityWhereTheTemplatesWas) {
+  // A mug's handle moves its bounding box's centre off the cup axis; the opening anchor keeps
+  // the cavity on the template cup's cavity (here shifted to x = 0.3, y = -0.1).
+  const TriangleMesh mug = builtinMesh("builtin:cup_handle?seed=1");
+  TriangleMesh templ = builtinMesh("builtin:cup");
+  for (Vec3f& v : templ.vertices) v += Vec3f(0.3f, -0.1f, 0.05f);
+  PlacementSettings s;
+  s.fit = FitRule::None;
+  const auto cavity = [&](const TransformSpec& t) {
+    TriangleMesh placed = mug;
+    placed.transform(t.matrix());
+    return findOpening(placed).value();
+  };
+  const TransformSpec byBounds = placementTransform(mug, templ.bounds(), s, {});
+  EXPECT_GT(std::abs(cavity(byBounds).y - -0.1), 0.03);  // the handle's pull
+  s.anchor = Anchor::Opening;
+  const Eigen::Vector2d target = anchorPoint(templ, s.anchor);
+  EXPECT_NEAR(target.x(), 0.3, 0.003);
+  EXPECT_NEAR(target.y(), -0.1, 0.003);
+  const TransformSpec byOpening = placementTransform(mug, templ.bounds(), s, {}, target);
+  EXPECT_NEAR(cavity(byOpening).x, 0.3, 0.004);
+  EXPECT_NEAR(cavity(byOpening).y, -0.1, 0.004);
+  EXPECT_NEAR(placedBounds(mug, byOpening).min().z(), 0.05f, 1e-5f);
+  // A turn about the vertical axis keeps the cavity in place.
+  const TransformSpec turned =
+      placementTransform(mug, templ.bounds(), s, Arrangement::parse("rot_090", "test"), target);
+  EXPECT_NEAR(cavity(turned).x, 0.3, 0.004);
+  EXPECT_NEAR(cavity(turned).y, -0.1, 0.004);
+  // Without an opening the bounding box's centre goes to the target.
+  const TriangleMesh box = makeBox(Vec3f(0.2f, 0.1f, 0.1f), Vec3f(5, 5, 5));
+  const Aabb b = placedBounds(box, placementTransform(box, templ.bounds(), s, {}, target));
+  EXPECT_NEAR(b.center().x(), 0.3f, 1e-5f);
+  EXPECT_NEAR(b.center().y(), -0.1f, 1e-5f);
+}
+
+TEST(ObjectPlacement, AnchorNamesRoundTripAndBadOnesAreNamed) {
+  for (const Anchor a : {Anchor::Bounds, Anchor::Opening}) {
+    EXPECT_EQ(anchorFromName(anchorName(a), "x"), a);
+  }
+  try {
+    anchorFromName("centre", "spec.json: /anchor");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "spec.json: /anchor is 'centre' (valid: bounds, opening)");
+  }
 }
 
 }  // namespace

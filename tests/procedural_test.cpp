@@ -69,16 +69,6 @@ std::string closednessProblem(const TriangleMesh& m) {
   return "";
 }
 
-double signedVolume(const TriangleMesh& m) {
-  double v = 0;
-  for (const auto& t : m.triangles) {
-    const Vec3d a = m.vertices[t[0]].cast<double>(), b = m.vertices[t[1]].cast<double>(),
-                c = m.vertices[t[2]].cast<double>();
-    v += a.dot(b.cross(c)) / 6.0;
-  }
-  return v;
-}
-
 /// Surface samples stepped `depth` into the material whose closest surface is an
 /// opposite-facing wall nearer than `depth`: a wall thinner than 2 * depth. Samples near a
 /// convex edge find the adjacent face (about perpendicular) instead and do not count.
@@ -183,7 +173,7 @@ TEST(Procedural, EveryInstanceIsValidClosedCanonicalAndInItsSizeRange) {
       }
       for (const TriangleMesh& part : components(m)) {
         EXPECT_EQ(closednessProblem(part), "");
-        EXPECT_GT(signedVolume(part), 0.0);
+        EXPECT_GT(part.signedVolume(), 0.0);
       }
       ++checked;
     }

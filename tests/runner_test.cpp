@@ -206,6 +206,22 @@ TEST(Runner, ReplayOfAWrittenTrajectoryReproducesTheSignature) {
 // Regression (faults): `-o` naming a file ran the whole simulation before failing; a failed
 // run left a complete-looking signature beside partial files; a rerun left an older run's
 // frames in the same series.
+TEST(Runner, WallsThinnerThanTheFluidParticlesAreWarnedAbout) {
+  Scene s = loadScene(resolveScenePath("pour_cup"));
+  EXPECT_TRUE(planScene(s).warnings.empty());  // 0.02 m walls, r = 0.01 m
+  s.object.transform.scale = 0.5;              // 0.01 m walls
+  const std::vector<std::string> w = planScene(s).warnings;
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("pour_cup.json: /drivers/0: the object's wall is thinner than the fluid "
+                      "particles' diameter 2r = 0.02 m over 9"),
+            std::string::npos)
+      << w[0];
+  EXPECT_NE(w[0].find("(median 0.00997 m there)"), std::string::npos) << w[0];
+  // A finer fluid resolves the same walls.
+  s.drivers[0].sph.solver.particle_radius = 0.005;
+  EXPECT_TRUE(planScene(s).warnings.empty());
+}
+
 TEST(RunOutput, TheFolderIsCheckedBeforeAnythingRuns) {
   std::filesystem::create_directories(kDir);
   writeTextAtomically(kDir / "a_file", "x");
