@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <numeric>
 #include <sstream>
@@ -31,6 +32,64 @@ landscape::AttributeWeights normalised(landscape::AttributeWeights w) {
   for (double v : w.w) sum += v;
   for (double& v : w.w) v *= landscape::kAttributeCount / sum;
   return w;
+}
+
+struct SearchResult {
+  landscape::AttributeWeights weights;
+  double initial_score = 0.0, score = 0.0;
+  int rounds = 0;
+};
+
+/// The coordinate search of the file comment, maximising `score` from options.initial.
+SearchResult coordinateSearch(
+    const std::function<double(const landscape::AttributeWeights&)>& score,
+    const WeightFitOptions& options) {
+  SearchResult r;
+  landscape::AttributeWeights current = options.initial;
+  double currentScore = score(current);
+  r.initial_score = currentScore;
+  for (r.rounds = 1; r.rounds <= options.max_rounds; ++r.rounds) {
+    bool changed = false;
+    for (int a = 0; a < landscape::kAttributeCount; ++a) {
+      std::vector<double> candidates;
+      if (current.w[a] == 0.0) {
+        candidates = options.restart_values;
+      } else {
+        for (double f : options.factors) candidates.push_back(current.w[a] * f);
+      }
+      landscape::AttributeWeights best = current;
+      double bestScore = currentScore;
+      for (double value : candidates) {
+        landscape::AttributeWeights w = current;
+        w.w[a] = value;
+        double sum = 0.0;
+        for (double v : w.w) sum += v;
+        if (sum <= 0.0) continue;  // all weights zero is no distance
+        const double m = score(w);
+        if (m > bestScore + options.min_gain) {
+          bestScore = m;
+          best = w;
+        }
+      }
+      if (bestScore > currentScore) {
+        current = best;
+        currentScore = bestScore;
+        changed = true;
+      }
+    }
+    if (!changed) break;
+  }
+  r.rounds = std::min(r.rounds, options.max_rounds);
+  r.weights = current;
+  r.score = currentScore;
+  return r;
+}
+
+/// Leave-one-out mAP of a whole dataset under `w`.
+double datasetMap(const LabelledAttributeMatrices& d, const landscape::AttributeWeights& w) {
+  std::vector<std::size_t> all(d.labels.size());
+  std::iota(all.begin(), all.end(), 0);
+  return splitMap(combineAttributeMatrices(d.per_attribute, w), d.labels, all);
 }
 
 }  // namespace
@@ -123,47 +182,46 @@ WeightFitResult fitWeights(
     return splitMap(combineAttributeMatrices(train, w), trainLabels, all);
   };
 
-  landscape::AttributeWeights current = options.initial;
-  double currentMap = trainMap(current);
-  r.train_map_initial = currentMap;
-  for (r.rounds = 1; r.rounds <= options.max_rounds; ++r.rounds) {
-    bool changed = false;
-    for (int a = 0; a < landscape::kAttributeCount; ++a) {
-      std::vector<double> candidates;
-      if (current.w[a] == 0.0) {
-        candidates = options.restart_values;
-      } else {
-        for (double f : options.factors) candidates.push_back(current.w[a] * f);
-      }
-      landscape::AttributeWeights best = current;
-      double bestMap = currentMap;
-      for (double value : candidates) {
-        landscape::AttributeWeights w = current;
-        w.w[a] = value;
-        double sum = 0.0;
-        for (double v : w.w) sum += v;
-        if (sum <= 0.0) continue;  // all weights zero is no distance
-        const double m = trainMap(w);
-        if (m > bestMap + options.min_gain) {
-          bestMap = m;
-          best = w;
-        }
-      }
-      if (bestMap > currentMap) {
-        current = best;
-        currentMap = bestMap;
-        changed = true;
-      }
-    }
-    if (!changed) break;
-  }
-  r.rounds = std::min(r.rounds, options.max_rounds);
-  r.weights = normalised(current);
-  r.train_map = currentMap;
+  const SearchResult found = coordinateSearch(trainMap, options);
+  r.train_map_initial = found.initial_score;
+  r.rounds = found.rounds;
+  r.weights = normalised(found.weights);
+  r.train_map = found.score;
   if (!r.split.test.empty()) {
     r.test_map_initial =
         splitMap(combineAttributeMatrices(perAttribute, r.initial), labels, r.split.test);
     r.test_map = splitMap(combineAttributeMatrices(perAttribute, r.weights), labels, r.split.test);
+  }
+  return r;
+}
+
+JointWeightFit fitWeightsJointly(std::span<const LabelledAttributeMatrices> datasets,
+                                 const WeightFitOptions& options) {
+  options.validate();
+  if (datasets.empty()) throw DataError("fit weights jointly: no datasets");
+  for (const LabelledAttributeMatrices& d : datasets) {
+    if (d.labels.size() != d.per_attribute[0].size()) {
+      throw DataError("fit weights jointly: " + std::to_string(d.labels.size()) + " labels for " +
+                      std::to_string(d.per_attribute[0].size()) + " items");
+    }
+    requireLabelledClasses(d.labels, "fit weights jointly");
+  }
+  JointWeightFit r;
+  const auto meanMap = [&](const landscape::AttributeWeights& w) {
+    ++r.evaluations;
+    double sum = 0.0;
+    for (const LabelledAttributeMatrices& d : datasets) sum += datasetMap(d, w);
+    return sum / double(datasets.size());
+  };
+  const SearchResult found = coordinateSearch(meanMap, options);
+  r.weights = normalised(found.weights);
+  r.initial = options.initial;
+  r.mean_map_initial = found.initial_score;
+  r.mean_map = found.score;
+  r.rounds = found.rounds;
+  for (const LabelledAttributeMatrices& d : datasets) {
+    r.maps_initial.push_back(datasetMap(d, r.initial));
+    r.maps.push_back(datasetMap(d, r.weights));
   }
   return r;
 }

@@ -73,6 +73,31 @@ WeightFitResult fitWeights(
     const std::array<DistanceMatrix, landscape::kAttributeCount>& perAttribute,
     std::span<const std::string> labels, const WeightFitOptions& options = {});
 
+/// One labelled dataset for fitWeightsJointly.
+struct LabelledAttributeMatrices {
+  std::array<DistanceMatrix, landscape::kAttributeCount> per_attribute;
+  std::vector<std::string> labels;
+};
+
+/// Result of fitWeightsJointly.
+struct JointWeightFit {
+  landscape::AttributeWeights weights, initial;
+  double mean_map_initial = 0.0, mean_map = 0.0;  ///< over the datasets
+  std::vector<double> maps_initial, maps;         ///< per dataset, in their order
+  int rounds = 0;
+  int evaluations = 0;
+};
+
+/// @brief The coordinate search of fitWeights over several datasets at once, maximising the
+/// mean over `datasets` of each one's leave-one-out mAP over all its items. There is no
+/// split: what is held out is other datasets (a default must serve a collection it was not
+/// fitted on; `landscape experiments run weights` fits on three families and tests on the
+/// fourth).
+/// @throw ConfigError for bad options; DataError for no datasets, a label count that does not
+///        match, or a dataset without two labelled classes.
+JointWeightFit fitWeightsJointly(std::span<const LabelledAttributeMatrices> datasets,
+                                 const WeightFitOptions& options = {});
+
 /// @brief Parses "dilatation=2,orientation=1.5" onto `base` (unnamed attributes keep
 /// theirs) and validates the result.
 /// @param option the option name for messages (e.g. "--weights").

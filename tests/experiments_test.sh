@@ -10,10 +10,10 @@ source "$(dirname "$0")/check_lib.sh"
 holds() { awk -F, "NR > 1 && $2 { found = 1 } END { exit !found }" "$1"; }
 
 "$bin" experiments list > "$out/list.txt"
-check "list names eight experiments" test "$(grep -c '^  [a-z]' "$out/list.txt")" -eq 8
+check "list names nine experiments" test "$(grep -c '^  [a-z]' "$out/list.txt")" -eq 9
 "$bin" experiments run all --reduced -o "$out" -q > "$out/run.txt" 2> "$out/err"
 check "run all --reduced exits 0 ($(tail -1 "$out/err"))" test $? -eq 0
-for e in orientation retrieval prediction timing parameters/particles parameters/levels two_drivers speed field_resolution; do
+for e in orientation retrieval prediction timing parameters/particles parameters/levels two_drivers speed field_resolution weights; do
   check "$e writes result.md" grep -q "^# " "$out/$e/result.md"
 done
 check "orientation writes distances.svg" grep -q "<svg" "$out/orientation/distances.svg"
@@ -48,5 +48,13 @@ for f in parameters/particles/particles parameters/levels/levels field_resolutio
   check "$f: every setting separates (mAP >= 0.8, ratio > 2)" awk -F, 'NR > 1 { n++; if ($2 < 0.8 || $3 <= 2) bad = 1 } END { exit !(n == 2 && !bad) }' "$out/$f.csv"
   check "$f: the setting changes the signatures" awk -F, 'NR == 2 { r = $3 } NR == 3 { exit !($3 != r) }' "$out/$f.csv"
 done
+
+# Weights: the joint fit starts at the paper's weights and keeps only gains, so in-sample it
+# is no worse on average; its weights file gives `retrieve` the mAP the experiment reports.
+w="$out/weights/weights.csv"
+check "weights: four protocols per dataset" test "$(awk -F, '$2 == "paper" || $2 == "uniform" || $2 == "other_families" || $2 == "all_families"' "$w" | wc -l)" -eq 8
+check "weights: fitted on all families >= the paper's weights (mean in-sample mAP)" awk -F, '$2 == "paper" { p += $3 } $2 == "all_families" { a += $3 } END { exit !(a >= p) }' "$w"
+"$bin" retrieve "$out/weights/body" --weights-file "$out/weights/weights_all_families.json" -q -o "$out/weights/body_check" > "$out/weights/retrieve.txt"
+check "weights: retrieve --weights-file reproduces the fitted mAP on body" awk -F, -v got="$(awk '$1 == "overall" { print $3 }' "$out/weights/retrieve.txt")" '$1 == "body" && $2 == "all_families" { exit !(got - $3 < 1e-5 && $3 - got < 1e-5) }' "$w"
 
 finish

@@ -27,16 +27,17 @@ std::vector<double> histogram(Rng& rng, int peak, double height) {
   return h;
 }
 
-/// Only vorticity carries the class (a weak peak); every other attribute is strong noise
-/// whose peak moves at random, so the default weights (vorticity 1 of 7) retrieve poorly.
-Signature item(int cls, Rng& rng) {
+/// Only `carrier` (vorticity by default) carries the class (a weak peak); every other
+/// attribute is strong noise whose peak moves at random, so the default weights (vorticity
+/// 1 of 7) retrieve poorly.
+Signature item(int cls, Rng& rng, Attribute carrier = Attribute::Vorticity) {
   Signature s;
   s.settings.bins = kBins;
   s.settings.time_spans = 1;
   s.spans.resize(1);
   s.spans[0].active_sensors = 1;
   for (int a = 0; a < kAttributeCount; ++a) {
-    const bool signal = a == static_cast<int>(Attribute::Vorticity);
+    const bool signal = a == static_cast<int>(carrier);
     s.spans[0].histograms[a] = signal ? histogram(rng, 2 * cls, 1.5)
                                       : histogram(rng, static_cast<int>(rng.below(kBins)), 3.0);
   }
@@ -48,11 +49,11 @@ struct Synthetic {
   std::vector<std::string> labels;
 };
 
-Synthetic synthetic() {
-  Rng rng(11);
+Synthetic synthetic(Attribute carrier = Attribute::Vorticity, std::uint64_t seed = 11) {
+  Rng rng(seed);
   Synthetic s;
   for (int i = 0; i < 36; ++i) {
-    s.sigs.push_back(item(i % 3, rng));
+    s.sigs.push_back(item(i % 3, rng, carrier));
     s.labels.push_back("class" + std::to_string(i % 3));
   }
   return s;
@@ -85,6 +86,37 @@ TEST(WeightFitting, RaisesTheSeparatingAttributeAndImprovesHeldOutMap) {
           .map);
   // Deterministic.
   EXPECT_EQ(fitWeights(per, s.labels).weights.w, r.weights.w);
+}
+
+TEST(WeightFitting, AJointFitServesEveryDataset) {
+  // Vorticity carries one dataset's classes, tensor magnitude the other's: a joint fit must
+  // weigh both above every noise attribute and raise the mean mAP, and each dataset's figure
+  // is a plain retrieval under the fitted weights. (Not each dataset's mAP: the greedy search
+  // takes tensor magnitude's large gain on the second, which costs the first a little.)
+  std::vector<LabelledAttributeMatrices> data;
+  for (const auto& [carrier, seed] :
+       {std::pair{Attribute::Vorticity, 11u}, std::pair{Attribute::TensorMagnitude, 12u}}) {
+    const Synthetic s = synthetic(carrier, seed);
+    data.push_back({attributeDistanceMatrices(s.sigs), s.labels});
+  }
+  const JointWeightFit r = fitWeightsJointly(data);
+  const double vort = r.weights.w[int(Attribute::Vorticity)];
+  const double tensor = r.weights.w[int(Attribute::TensorMagnitude)];
+  for (int a = 0; a < kAttributeCount; ++a) {
+    if (a != int(Attribute::Vorticity) && a != int(Attribute::TensorMagnitude)) {
+      EXPECT_LT(r.weights.w[a], std::min(vort, tensor)) << a;
+    }
+  }
+  ASSERT_EQ(r.maps.size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_DOUBLE_EQ(r.maps[k],
+                     evaluateRetrieval(combineAttributeMatrices(data[k].per_attribute, r.weights),
+                                       data[k].labels)
+                         .map);
+  }
+  EXPECT_NEAR(r.mean_map, 0.5 * (r.maps[0] + r.maps[1]), 1e-12);
+  EXPECT_GT(r.mean_map, r.mean_map_initial + 0.1);
+  EXPECT_THROW(fitWeightsJointly({}), DataError);
 }
 
 TEST(WeightFitting, SplitIsStratifiedDisjointAndSeeded) {
