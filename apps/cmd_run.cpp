@@ -13,6 +13,7 @@
 #include "il/core/error.h"
 #include "il/core/json.h"
 #include "il/core/mesh_io.h"
+#include "il/core/mesh_probes.h"
 #include "il/core/mesh_topology.h"
 #include "il/core/system_memory.h"
 #include "il/drivers/animation_loader.h"
@@ -202,6 +203,15 @@ void inspectFile(const std::string& file) {
     std::printf("mesh %s\n", file.c_str());
     printTopology(mesh);
     printBounds(mesh, "(file units; a scene's \"units\" converts)");
+    // What a dataset's "anchor": "opening" will centre (z up, as the file stands).
+    if (const auto o = findOpening(mesh)) {
+      std::printf(
+          "  opening (z up)    centre (%.4g, %.4g), area %.4g, %.4g deep: a dataset's "
+          "\"anchor\": \"opening\" centres it\n",
+          o->x, o->y, o->area, o->depth);
+    } else {
+      std::printf("  opening (z up)    none (water poured from above runs off)\n");
+    }
     return;
   }
   const std::string ext = extensionOf(path);

@@ -44,7 +44,7 @@ using FluidDrivers = std::vector<const drivers::SphDriver*>;
 struct DriverInputs {
   const Scene& scene;
   const TriangleMesh& object;        ///< the placed scene object
-  std::uint64_t seed;                ///< the run seed
+  std::uint64_t seed;                ///< the drivers' base seed (Scene::driverSeedFor)
   std::filesystem::path frames_dir;  ///< empty: no visual frames
 };
 
@@ -295,7 +295,7 @@ std::vector<std::string> sceneWarnings(const Scene& scene, const TriangleMesh& o
 
 std::unique_ptr<drivers::MotionDriver> makeDrivers(const Scene& scene, std::uint64_t seed) {
   const TriangleMesh object = scene.object.load();
-  return buildDrivers({scene, object, seed, {}}, nullptr);
+  return buildDrivers({scene, object, scene.driverSeedFor(seed), {}}, nullptr);
 }
 
 ScenePlan planScene(const Scene& scene, std::optional<std::uint64_t> seed) {
@@ -304,7 +304,7 @@ ScenePlan planScene(const Scene& scene, std::optional<std::uint64_t> seed) {
   const landscape::InteractionSpace space =
       scene.interaction_space.resolve(object, scene.source.string() + ": /interaction_space");
   FluidDrivers fluids;
-  const auto root = buildDrivers({scene, object, runSeed, {}}, &fluids);
+  const auto root = buildDrivers({scene, object, scene.driverSeedFor(runSeed), {}}, &fluids);
   const auto sensors = buildSensorField(object, scene.landscapeSettings(), runSeed);
 
   ScenePlan plan;
@@ -363,8 +363,8 @@ RunResult runScene(const Scene& scene, const RunOptions& options) {
     for (const std::string& w : result.warnings) options.warn(w);
   }
   FluidDrivers fluids;
-  auto driver =
-      buildDrivers({scene, object, seed, visuals ? dir : std::filesystem::path()}, &fluids);
+  auto driver = buildDrivers(
+      {scene, object, scene.driverSeedFor(seed), visuals ? dir : std::filesystem::path()}, &fluids);
   PipelineOptions pipelineOptions;
   pipelineOptions.keep_fields =
       (visuals && (scene.output.fields_vdb || scene.output.fields_vtk)) || options.keep_fields;

@@ -85,7 +85,8 @@ ScenePlan planScene(const Scene& scene, std::optional<std::uint64_t> seed = std:
 /// boundary samples then sit closer than the solver resolves: docs/objects.md, "Thin walls".
 std::vector<std::string> sceneWarnings(const Scene& scene, const TriangleMesh& object);
 
-/// Builds the scene's drivers (a CompositeDriver when there are several), seeded from `seed`.
+/// Builds the scene's drivers (a CompositeDriver when there are several) for a run with
+/// seed `seed` (drawn from Scene::driverSeedFor(seed)).
 std::unique_ptr<drivers::MotionDriver> makeDrivers(const Scene& scene, std::uint64_t seed);
 
 /// @brief Builds the scene's drivers and runs them through runPipeline() with the scene's

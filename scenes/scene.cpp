@@ -364,6 +364,18 @@ Scene parseScene(const std::string& text, const std::filesystem::path& source,
   root.optional("name", s.name);
   root.optional("description", s.description);
   root.optional("seed", s.seed);
+  if (root.has("driver_seed")) {
+    const nlohmann::json& v = root.raw("driver_seed");
+    if (v.is_string()) {
+      if (v != "run")
+        root.fail("driver_seed", "is " + v.dump() + " (valid: an integer >= 0 or \"run\")");
+      s.driver_seed_from_run = true;
+    } else {
+      std::uint64_t seed = 0;
+      root.optional("driver_seed", seed);
+      s.driver_seed = seed;
+    }
+  }
 
   ObjectReader object = root.object("object");
   readMesh(object, s.object, dir, file);

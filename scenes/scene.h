@@ -107,9 +107,8 @@ struct DriverSpec {
   // rigid
   MeshSpec shape;  ///< the moving mesh (JSON: mesh, units, transform at the driver level)
   std::size_t particle_count = 2000;
-  /// rigid, skinned: seed of the motion-particle sample. Unset, it derives from the run
-  /// seed (driverSeed), so that every run, and every dataset item, samples anew; set, every
-  /// run of the scene tracks the same particles, whatever its seed.
+  /// rigid, skinned: seed of the motion-particle sample. Unset, it derives from the scene's
+  /// driver seed (Scene::driverSeedFor, driverSeed); set, it is this driver's own.
   std::optional<std::uint64_t> particle_seed;
   std::vector<KeyframeSpec> keyframes;
   // replay, skinned (the animation file)
@@ -159,6 +158,13 @@ struct Scene {
   /// What the scene shows, for people (`landscape list` prints its first sentence).
   std::string description;
   std::uint64_t seed = 1;
+  /// Base seed of the drivers' random choices (motion-particle samples, which fluid
+  /// particles are tracked, emitter and inlet jitter). Unset (JSON `driver_seed` left out):
+  /// the scene's `seed`, whatever the run's seed, so that every run of the scene and every
+  /// item of a dataset meets the same interaction and a run seed redraws the sensors alone.
+  /// JSON `driver_seed`: an integer, or "run" (driver_seed_from_run) for the run's seed.
+  std::optional<std::uint64_t> driver_seed;
+  bool driver_seed_from_run = false;
   MeshSpec object;
   InteractionSpaceSpec interaction_space;
   std::vector<DriverSpec> drivers;
@@ -170,6 +176,11 @@ struct Scene {
   std::filesystem::path source;  ///< the scene file
   /// FNV-1a over the canonical scene JSON and the bytes of every referenced file.
   std::string hash;
+
+  /// The seed the drivers of a run with `runSeed` are drawn from (see driver_seed).
+  std::uint64_t driverSeedFor(std::uint64_t runSeed) const {
+    return driver_seed_from_run ? runSeed : driver_seed.value_or(seed);
+  }
 
   /// The settings runPipeline takes (interaction_space, capture, sensors, encoder).
   LandscapeSettings landscapeSettings() const {

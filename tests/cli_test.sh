@@ -132,7 +132,7 @@ printf '{"object": {"mesh": "builtin:floor"}, "drivers": [{"type": "skinned", "r
 expect_error "unknown rig action" "/drivers/0/action" run "$out/jump.json" -o "$out/x"
 
 # Ergonomics: version, the library listing, dry runs and --set overrides.
-check "--version prints the version" test "$("$bin" --version)" = "landscape 0.4.0"
+check "--version prints the version" test "$("$bin" --version)" = "landscape 0.5.0"
 "$bin" list > "$out/list.txt"
 check "list exits 0" test $? -eq 0
 check "list names pour_cup with its description" grep -q "^  pour_cup  *The default scene" "$out/list.txt"
@@ -160,6 +160,23 @@ head -7 "$out/tet.obj" > "$out/tet_open.obj"
 check "inspect finds the tetrahedron closed" grep -q "surface  *closed, 1 component" "$out/inspect.txt"
 "$bin" inspect "$out/tet_open.obj" > "$out/inspect.txt" 2>&1
 check "inspect finds the open one's 3 boundary edges" grep -q "open: 3 boundary edges" "$out/inspect.txt"
+"$bin" inspect "$out/tet.obj" > "$out/inspect.txt" 2>&1
+check "inspect: a tetrahedron has no opening" grep -q "opening (z up)  *none" "$out/inspect.txt"
+# An open square cone, apex down: water stands in it, over its centre.
+printf 'v 0.5 0.5 0
+v 0 0 1
+v 1 0 1
+v 1 1 1
+v 0 1 1
+f 1 3 2
+f 1 4 3
+f 1 5 4
+f 1 2 5
+' > "$out/cone.obj"
+"$bin" inspect "$out/cone.obj" > "$out/inspect.txt" 2>&1
+check "inspect: the open cone's opening is at its centre" grep -q "opening (z up)  *centre (0.5, 0.5)" "$out/inspect.txt"
+"$bin" run pour_cup --dry-run --set object/transform/scale=0.5 > "$out/thin.txt" 2>&1
+check "--dry-run warns of walls thinner than the fluid's 2r" grep -q "warning: .*pour_cup.json: /drivers/0: the object's wall is thinner than the fluid particles' diameter 2r = 0.02 m" "$out/thin.txt"
 "$bin" inspect "$out/t1/signature.sig" > "$out/inspect.txt" 2>&1
 check "inspect summarises a signature" grep -q "scene           sweep_chair" "$out/inspect.txt"
 if [ -f /usr/share/assimp/models/BVH/01_01.bvh ]; then

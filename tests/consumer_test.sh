@@ -80,14 +80,14 @@ else
   echo "consumer_test: portable build (no extensions required): CPU refusal not applicable"
 fi
 
-# Versions: 0.4 accepts 0.4.x only.
+# Versions: 0.5 accepts 0.5.x only.
 mkdir -p vcheck && cat > vcheck/CMakeLists.txt <<'CM'
 cmake_minimum_required(VERSION 3.21)
 project(v NONE)
-find_package(InteractionLandscapes 0.5 QUIET)
+find_package(InteractionLandscapes 0.6 QUIET)
 if(InteractionLandscapes_FOUND)
-  message(FATAL_ERROR "0.5 accepted")
+  message(FATAL_ERROR "0.6 accepted")
 endif()
 CM
-cmake -S vcheck -B vcheck/b -DCMAKE_PREFIX_PATH="$prefix" >/dev/null || fail "version 0.5 was accepted"
+cmake -S vcheck -B vcheck/b -DCMAKE_PREFIX_PATH="$prefix" >/dev/null || fail "version 0.6 was accepted"
 echo "consumer_test: ok"

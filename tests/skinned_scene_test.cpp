@@ -228,25 +228,38 @@ TEST(SkinnedScene, FbxUnitsAndUpAxisComeFromTheFile) {
   EXPECT_EQ(gltf.file_up_axis, 0);
 }
 
-// particle_seed fixes the motion-particle sample whatever the run seed; without it each run
-// seed samples anew (docs/scene_format.md).
-TEST(SkinnedScene, ParticleSeedFixesTheTrackedParticles) {
-  const auto particles = [&](const std::string& extra, std::uint64_t runSeed) {
-    const Scene s = parseScene(
-        sceneWith(
-            R"({ "type": "skinned", "rig": "humanoid", "action": "sit_down", "seat_from_object": true, "particle_count": 300)" +
-            extra + " }"),
-        kDir / "seeded.json");
+// The motion-particle sample is drawn from the scene's driver seed: by default the scene's
+// own seed, so every run seed tracks the same particles; `"driver_seed": "run"` redraws it per
+// run; particle_seed fixes one driver's (docs/scene_format.md).
+TEST(SkinnedScene, DriverAndParticleSeedsDecideTheTrackedParticles) {
+  const auto particles = [&](const std::string& extra, std::uint64_t runSeed,
+                             const std::string& sceneKeys = "") {
+    std::string text = sceneWith(
+        R"({ "type": "skinned", "rig": "humanoid", "action": "sit_down", "seat_from_object": true, "particle_count": 300)" +
+        extra + " }");
+    text.insert(1, sceneKeys);
+    const Scene s = parseScene(text, kDir / "seeded.json");
     auto driver = makeDrivers(s, runSeed);
     const auto p = driver->particles().positions;
     return std::vector<Vec3f>(p.begin(), p.end());
   };
-  EXPECT_NE(particles("", 1), particles("", 2));
-  EXPECT_EQ(particles(R"(, "particle_seed": 5)", 1), particles(R"(, "particle_seed": 5)", 2));
+  EXPECT_EQ(particles("", 1), particles("", 2));
+  EXPECT_NE(particles("", 1), particles("", 1, R"("seed": 2, )"));
+  EXPECT_NE(particles("", 1), particles("", 1, R"("driver_seed": 7, )"));
+  EXPECT_NE(particles("", 1, R"("driver_seed": "run", )"),
+            particles("", 2, R"("driver_seed": "run", )"));
+  EXPECT_EQ(particles(R"(, "particle_seed": 5)", 1, R"("driver_seed": "run", )"),
+            particles(R"(, "particle_seed": 5)", 2, R"("driver_seed": "run", )"));
   EXPECT_NE(particles(R"(, "particle_seed": 5)", 1), particles(R"(, "particle_seed": 6)", 1));
   const std::string bad = parseError(sceneWith(
       R"({ "type": "skinned", "rig": "humanoid", "action": "sit_down", "particle_seed": -1 })"));
   EXPECT_NE(bad.find("particle_seed"), std::string::npos) << bad;
+  std::string badSeed =
+      sceneWith(R"({ "type": "skinned", "rig": "humanoid", "action": "sit_down" })");
+  badSeed.insert(1, R"("driver_seed": "each", )");
+  EXPECT_NE(parseError(badSeed).find(R"(/driver_seed is "each" (valid: an integer >= 0 or "run"))"),
+            std::string::npos)
+      << parseError(badSeed);
 }
 
 /// Mean particle speed of a driver over its whole run at the capture step.

@@ -3,7 +3,7 @@
 cmake_minimum_required(VERSION 3.21)
 project(VortexConsumer LANGUAGES CXX)
 
-find_package(InteractionLandscapes 0.4 REQUIRED)
+find_package(InteractionLandscapes 0.5 REQUIRED)
 
 add_executable(vortex vortex_main.cpp vortex_driver.cpp)
 target_compile_features(vortex PRIVATE cxx_std_20)
