@@ -39,8 +39,9 @@ namespace il::scenes {
 
 /// What a custom driver's factory gets when the runner builds the driver.
 struct DriverBuildContext {
-  /// Seed of this driver, derived from the run seed and the driver's index (the same
-  /// stream built-in drivers use), so datasets and `--seed` vary it like theirs.
+  /// Seed of this driver, derived from the scene's driver seed (Scene::driverSeedFor) and
+  /// the driver's index (the same stream built-in drivers use), so that it varies with
+  /// datasets and `--seed` exactly where theirs does.
   std::uint64_t seed = 0;
   /// The observed object, placed in the world frame (after the scene's transform).
   const TriangleMesh* object = nullptr;

@@ -30,12 +30,13 @@ std::array<double, 3> toArray(const Vec3d& v) {
   return {v.x(), v.y(), v.z()};
 }
 
-/// The turn about the vertical axis through (cx, cy).
+/// The turn about the vertical axis through `pivot`, then a move by `shift`.
 struct Orbit {
   Eigen::Matrix3d r;
   Vec3d pivot;
+  Vec3d shift = Vec3d::Zero();
 
-  Vec3d point(const Vec3d& p) const { return r * (p - pivot) + pivot; }
+  Vec3d point(const Vec3d& p) const { return r * (p - pivot) + pivot + shift; }
   Vec3d direction(const Vec3d& d) const { return r * d; }
   /// Axis-aligned bounds of the turned box (contains it; exact at quarter turns).
   sph::RegionBox containing(const sph::RegionBox& b) const {
@@ -59,12 +60,14 @@ struct Orbit {
   }
   void keyframe(KeyframeSpec& k) const {
     k.translate = toArray(point(toVec(k.translate)));
+    if (r.isIdentity()) return;  // a move alone: the rotation stays exactly as written
     const Eigen::Matrix3d rot =
         r * rotationFromDegrees(k.rotate_deg).cast<double>().toRotationMatrix();
     k.rotate_deg = degreesFromRotation(rot);
   }
   void transform(TransformSpec& t) const {
     t.translate = toArray(point(toVec(t.translate)));
+    if (r.isIdentity()) return;
     t.rotate_deg = degreesFromRotation(
         r * rotationFromDegrees(t.rotate_deg).cast<double>().toRotationMatrix());
   }
@@ -366,6 +369,57 @@ void orbitDrivers(std::vector<DriverSpec>& drivers, int degrees, double axis_x, 
     } else {
       throw ConfigError(path + ": orbit variants do not know how to move a '" + d.type +
                         "' driver");
+    }
+  }
+}
+
+void shiftDrivers(std::vector<DriverSpec>& drivers, const Vec3d& shift, const std::string& where) {
+  const Orbit o{Eigen::Matrix3d::Identity(), Vec3d::Zero(), shift};
+  const auto move2 = [&](std::array<double, 2>& xy) {
+    xy[0] += shift.x();
+    xy[1] += shift.y();
+  };
+  for (std::size_t i = 0; i < drivers.size(); ++i) {
+    DriverSpec& d = drivers[i];
+    const std::string path = where + "/drivers/" + std::to_string(i);
+    if (d.type == "rigid") {
+      for (auto& k : d.keyframes) o.keyframe(k);
+    } else if (d.type == "sph") {
+      if (d.sph.wind_tunnel) {
+        throw ConfigError(path +
+                          ": a wind tunnel cannot be moved (its inlet and walls are the "
+                          "scene's frame); the object moves through it instead");
+      }
+      orbitSph(d, o, 0, path);
+    } else if (d.type == "skinned") {
+      SkinnedSpec& s = d.skinned;
+      if (s.rig.empty()) {
+        o.transform(s.transform);
+        continue;
+      }
+      if (s.from_object) {
+        throw ConfigError(path + ": the rig action '" + s.action +
+                          "' is placed from the object; give its placement explicitly (as "
+                          "freezeObjectPlacements does) to move it");
+      }
+      if (s.action == "sit_down") {
+        move2(s.sit_down.seat_xy);
+        s.sit_down.seat_height_metres += shift.z();
+      } else if (s.action == "lie_down") {
+        move2(s.lie_down.surface_xy);
+        s.lie_down.surface_height_metres += shift.z();
+      } else if (s.action == "walk") {
+        move2(s.walk.start_xy);
+        s.walk.ground_height_metres += shift.z();
+      } else {
+        for (int k = 0; k < 3; ++k) s.grasp.target_base[k] += shift[k];
+      }
+    } else if (d.type == "replay") {
+      throw ConfigError(path +
+                        ": a replay driver cannot be moved (its trajectories are fixed "
+                        "in world space)");
+    } else {
+      throw ConfigError(path + ": do not know how to move a '" + d.type + "' driver");
     }
   }
 }

@@ -120,6 +120,14 @@ TransformSpec placementTransform(const TriangleMesh& fileMesh, const Aabb& templ
 void orbitDrivers(std::vector<DriverSpec>& drivers, int degrees, double axis_x, double axis_y,
                   const std::string& where);
 
+/// @brief Moves every driver by `shift` (world, m): what orbitDrivers moves, by a translation
+/// instead of a turn, plus skinned rig actions placed by their own keys (the seat, lying
+/// surface, walk start or grasp target; their heights with shift.z).
+/// @throw ConfigError naming `where`/drivers/k for a rig action still placed from the object
+///        (scenes/transfer.h: freezeObjectPlacements gives it explicit keys), a wind tunnel
+///        (its inlet and walls are the scene's frame), a replay driver or an unknown type.
+void shiftDrivers(std::vector<DriverSpec>& drivers, const Vec3d& shift, const std::string& where);
+
 /// The rotation as the scene format's x-then-y-then-z degrees (inverse of rotationFromDegrees).
 std::array<double, 3> degreesFromRotation(const Eigen::Matrix3d& rotation);
 

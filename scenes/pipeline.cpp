@@ -52,8 +52,8 @@ void LandscapeSettings::validate() const {
   encoder.validate("/landscape/encoder");
 }
 
-std::uint64_t driverSeed(std::uint64_t runSeed, std::size_t driverIndex) {
-  return Rng::mix(runSeed, 100 + driverIndex);  // the sensors use stream 1
+std::uint64_t driverSeed(std::uint64_t base, std::size_t driverIndex) {
+  return Rng::mix(base, 100 + driverIndex);  // the sensors use stream 1
 }
 
 std::string pipelineHash(const TriangleMesh& object, const LandscapeSettings& settings,

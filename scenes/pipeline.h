@@ -77,7 +77,8 @@ struct PipelineResult {
 
 /// @brief The seed a scene run gives its driver number `driverIndex` (what
 /// DriverBuildContext::seed holds), so that a driver built by hand reproduces a scene run.
-std::uint64_t driverSeed(std::uint64_t runSeed, std::size_t driverIndex);
+/// `base` is the scene's Scene::driverSeedFor(run seed): by default the scene's own seed.
+std::uint64_t driverSeed(std::uint64_t base, std::size_t driverIndex);
 
 /// @brief Hash of a run assembled in code: the object's vertices and triangles, every
 /// landscape setting and the driver's kind. runPipeline uses it when the identity has none.

@@ -76,6 +76,19 @@ for f in a_saliency.ply b_saliency.ply a_regions.ply b_regions.ply regions.csv; 
 done
 expect_error "correspond with a bad grid" "grid" correspond sweep_chair "$out/chair2.json" -o "$out/x" --grid 0
 
+# transfer: onto A's own object it is the identity (no shift, A's signature); onto another
+# chair the seat height follows B as the rig's own placement does; a cup cannot be sat on
+# and is a failed row, not a failed command.
+"$bin" transfer sit_chair builtin:chair 'builtin:chair?seed=2' builtin:cup -o "$out/transfer" -q > "$out/transfer.txt" 2> "$out/err"
+check "transfer exits 0 while one object fails" test $? -eq 0
+t="$out/transfer/transfer.csv"
+check "transfer onto A's own object: no shift, distance 0" awk -F, '$1 == "builtin:chair" { found = 1; if ($2 != 0 || $3 != 0 || $4 != 0 || $9 != 0) bad = 1 } END { exit !(found && !bad) }' "$t"
+check "transfer onto another chair: the height of its seat" awk -F, '$1 == "builtin:chair?seed=2" { d = $4 - $7; exit !($4 < -0.01 && d * d < 1e-6) }' "$t"
+check "transfer: the cup's row names why" grep -q '^builtin:cup,.*seat_height_metres' "$t"
+check "transfer writes the transferred run's preview" test -s "$out/transfer/01_chair_seed_2/transferred/preview.png"
+check "transfer.md shows it" grep -q "01_chair_seed_2/transferred/preview.png" "$out/transfer/transfer.md"
+expect_error "transfer of a wind tunnel" "a wind tunnel cannot be moved" transfer wind_car builtin:car -o "$out/x"
+
 # A tiny dataset on the sweep_chair template (two chairs share a label, so retrieval has
 # queries), then the analysis commands on it. --objects takes one value per flag.
 objects=(--objects builtin:box --objects 'builtin:chair?seed=1' --objects 'builtin:chair?seed=2')
