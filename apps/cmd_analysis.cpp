@@ -132,7 +132,18 @@ struct AnalysisArgs {
   double train_fraction = 0.5;
   // predict
   int neighbours = 1;
+  int merge_bins = 1;  ///< sum this many adjacent histogram bins (landscape::mergeBins)
 };
+
+/// The dataset's signatures as the analysis compares them (--merge-bins applied).
+std::vector<landscape::Signature> analysedSignatures(const DatasetFolder& ds, const AnalysisArgs& a,
+                                                     const ProgressFn& progress) {
+  std::vector<landscape::Signature> sigs = scenes::readDatasetSignatures(ds, progress);
+  if (a.merge_bins != 1) {
+    for (landscape::Signature& s : sigs) s = landscape::mergeBins(s, a.merge_bins);
+  }
+  return sigs;
+}
 
 fs::path outputDir(const AnalysisArgs& a) {
   return a.output.empty() ? fs::path(a.dataset) / "analysis" : fs::path(a.output);
@@ -182,7 +193,7 @@ DistanceMatrix datasetDistances(const DatasetFolder& ds, const AnalysisArgs& a,
     case Descriptor::Signature:
       break;
   }
-  const auto sigs = scenes::readDatasetSignatures(ds, progress);
+  const auto sigs = analysedSignatures(ds, a, progress);
   return analysis::signatureDistanceMatrix(sigs, resolveWeights(a), -1, ds.items, progress);
 }
 
@@ -210,10 +221,11 @@ void printQuery(const DatasetFolder& ds, const AnalysisArgs& a, const CommonOpti
                        : analysis::computeLfd(loadMesh(a.query), lfdOptions(common));
     for (std::size_t j = 0; j < d.size(); ++j) d[j] = analysis::lfdDistance(q, lfd[j]);
   } else {
-    const auto sigs = scenes::readDatasetSignatures(ds, makeProgressPrinter(common.quiet));
+    const auto sigs = analysedSignatures(ds, a, makeProgressPrinter(common.quiet));
     const auto w = resolveWeights(a);
-    const auto q =
-        self != static_cast<std::size_t>(-1) ? sigs[self] : landscape::readSignature(a.query);
+    const auto q = self != static_cast<std::size_t>(-1)
+                       ? sigs[self]
+                       : landscape::mergeBins(landscape::readSignature(a.query), a.merge_bins);
     for (std::size_t j = 0; j < d.size(); ++j) {
       try {
         d[j] = landscape::distance(q, sigs[j], w);
@@ -234,7 +246,7 @@ void printQuery(const DatasetFolder& ds, const AnalysisArgs& a, const CommonOpti
 void fitWeights(const DatasetFolder& ds, const AnalysisArgs& a, const CommonOptions& common) {
   if (descriptorOf(a) != Descriptor::Signature)
     throw ConfigError("--fit-weights applies to signatures, not to --descriptor " + a.descriptor);
-  const auto sigs = scenes::readDatasetSignatures(ds, makeProgressPrinter(common.quiet));
+  const auto sigs = analysedSignatures(ds, a, makeProgressPrinter(common.quiet));
   analysis::WeightFitOptions o;
   o.train_fraction = a.train_fraction;
   o.seed = common.seed.value_or(1);
@@ -430,7 +442,7 @@ void predict(const AnalysisArgs& a, const CommonOptions& common) {
   const DatasetFolder ds = scenes::readDatasetFolder(a.dataset);
   requireClasses(ds, "prediction");
   const fs::path out = outputDir(a);
-  const auto sigs = scenes::readDatasetSignatures(ds, makeProgressPrinter(common.quiet));
+  const auto sigs = analysedSignatures(ds, a, makeProgressPrinter(common.quiet));
   analysis::PredictionOptions o;
   o.weights = resolveWeights(a);
   o.neighbours = a.neighbours;
@@ -505,6 +517,7 @@ void report(const AnalysisArgs& a, const CommonOptions& common, std::size_t neig
                  " " + num(w.w[i]);
     }
   }
+  if (a.merge_bins != 1) weights += "; " + std::to_string(a.merge_bins) + " bins merged";
   in.facts.emplace_back("descriptor",
                         a.descriptor + (weights.empty() ? "" : " (weights " + weights + ")"));
   for (std::size_t i = 0; i < ds.items.size(); ++i) {
@@ -526,6 +539,10 @@ void addCommon(CLI::App* cmd, AnalysisArgs& a) {
                   "Attribute weights, e.g. dilatation=2,orientation=2 (others keep defaults, or "
                   "those of --weights-file)");
   cmd->add_option("--weights-file", a.weights_file, "weights.json written by --fit-weights");
+  cmd->add_option("--merge-bins", a.merge_bins,
+                  "Compare histograms with this many adjacent bins summed (a divisor of the "
+                  "signatures' bins; docs/analysis.md)")
+      ->check(CLI::Range(1, 1024));
 }
 
 }  // namespace

@@ -628,6 +628,50 @@ void weightsExperiment(const Context& c) {
           "rankings to learn from and a split half holds 1-3 items per class.\n");
 }
 
+// --- margin ------------------------------------------------------------------------------
+
+/// The issue-14 margin experiment: the external / internal ratio of the signature against
+/// the D2 baseline's on the same items, with the histograms compared at 16, 8 and 4 bins
+/// (landscape::mergeBins, the analysis commands' --merge-bins).
+void marginExperiment(const Context& c) {
+  const std::vector<std::string> names =
+      c.reduced ? std::vector<std::string>{"body", "seating"}
+                : std::vector<std::string>{"pour_containers", "wind_vehicles", "body", "seating"};
+  const std::vector<int> merges{1, 2, 4};
+  std::ostringstream csv, table;
+  csv << "dataset,descriptor,merge_bins,map,ratio\n";
+  table << "| dataset | D2: mAP / ratio | signature, 16 bins (default) | 8 bins | 4 bins |\n"
+           "|---|---|---|---|---|\n";
+  for (const std::string& name : names) {
+    const scenes::DatasetFolder ds = runSpec(librarySpec(name), c.out / name, c.common);
+    const analysis::DistanceMatrix d2 =
+        descriptorDistances(ds, "d2", c.out / name / "analysis", c.common);
+    const double d2Map = analysis::evaluateRetrieval(d2, ds.labels).map;
+    const double d2Ratio = analysis::classDistanceRatios(d2, ds.labels).overall.ratio;
+    csv << name << ",d2,," << fixed(d2Map, 6) << "," << fixed(d2Ratio, 6) << "\n";
+    table << "| `" << name << "` | " << fixed(d2Map, 2) << " / " << fixed(d2Ratio, 2);
+    const auto sigs = scenes::readDatasetSignatures(ds);
+    for (int m : merges) {
+      std::vector<landscape::Signature> merged;
+      for (const auto& s : sigs) merged.push_back(landscape::mergeBins(s, m));
+      const auto [map, ratio] = separation(merged, ds.labels);
+      csv << name << ",signature," << m << "," << fixed(map, 6) << "," << fixed(ratio, 6) << "\n";
+      table << " | " << fixed(map, 2) << " / " << fixed(ratio, 2);
+    }
+    table << " |\n";
+  }
+  writeTextAtomically(c.out / "margin.csv", csv.str());
+  writeResult(c, "Margin: the signature's class ratio against D2's (issue 14)",
+              "Leave-one-out mAP and external / internal mean distance ratio on the "
+              "demonstration datasets, for the D2 shape distribution and for the signature "
+              "with its 16-bin histograms compared as they are and with 2 or 4 adjacent bins "
+              "summed (`--merge-bins`; the same as encoding 8 or 4 bins).\n\n" +
+                  table.str() +
+                  "\nThe paper: a ratio of 11.2 for its signature on 157 scanned objects, "
+                  "against 8.1 for ICON.\n\nWhere we differ: 9-12 procedural items per "
+                  "dataset.\n");
+}
+
 const std::vector<Experiment>& experiments() {
   static const std::vector<Experiment> all = {
       {"orientation", "Fig. rotation_behavior",
@@ -645,6 +689,8 @@ const std::vector<Experiment>& experiments() {
        speed},
       {"field_resolution", "Sec. evaluation", "sit / lie / walk separation at 4³, 8³, 16³ cells",
        fieldResolution},
+      {"margin", "Sec. evaluation",
+       "the class ratio of the signature at 16, 8 and 4 bins against D2's", marginExperiment},
       {"weights", "Sec. signature distance",
        "attribute weights fitted across families, tested on held-out families", weightsExperiment},
   };

@@ -102,6 +102,25 @@ void validateSpan(const SpanHistograms& span, int bins, const Where& where) {
 
 }  // namespace
 
+Signature mergeBins(const Signature& sig, int factor) {
+  if (factor < 1 || sig.settings.bins % factor != 0) {
+    throw ConfigError("merge bins: " + std::to_string(factor) + " does not divide the " +
+                      std::to_string(sig.settings.bins) + " bins of the signature");
+  }
+  if (factor == 1) return sig;
+  Signature out = sig;
+  out.settings.bins = sig.settings.bins / factor;
+  for (SpanHistograms& span : out.spans) {
+    for (std::vector<double>& h : span.histograms) {
+      if (h.empty()) continue;
+      std::vector<double> coarse(h.size() / std::size_t(factor), 0.0);
+      for (std::size_t b = 0; b < h.size(); ++b) coarse[b / std::size_t(factor)] += h[b];
+      h = std::move(coarse);
+    }
+  }
+  return out;
+}
+
 void validateSignature(const Signature& sig, const std::string& source) {
   const SignatureSettings& s = sig.settings;
   if (s.bins < 1 || s.time_spans < 1) {

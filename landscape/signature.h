@@ -117,6 +117,14 @@ struct AttributeWeights {
 /// @throw DataError naming the source, the span, the attribute and the bad value.
 void validateSignature(const Signature& sig, const std::string& source);
 
+/// @brief The signature with every `factor` adjacent histogram bins summed into one: the
+/// signature an encoder with bins / factor bins would have written (its bins are equal
+/// intervals of [0, 1], so the coarse ones are unions of the fine ones). A coarser histogram
+/// compares more tolerantly (a shifted peak still overlaps): an option of the analysis
+/// commands (`--merge-bins`), measured by `landscape experiments run margin`.
+/// @throw ConfigError when factor < 1 or does not divide settings.bins.
+Signature mergeBins(const Signature& sig, int factor);
+
 /// @brief Throws IncompatibleError naming the first setting that differs, with both values.
 /// Also checks the format version and that both have `spans` of the same count.
 void checkComparable(const Signature& a, const Signature& b);

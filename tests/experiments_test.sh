@@ -10,10 +10,10 @@ source "$(dirname "$0")/check_lib.sh"
 holds() { awk -F, "NR > 1 && $2 { found = 1 } END { exit !found }" "$1"; }
 
 "$bin" experiments list > "$out/list.txt"
-check "list names nine experiments" test "$(grep -c '^  [a-z]' "$out/list.txt")" -eq 9
+check "list names ten experiments" test "$(grep -c '^  [a-z]' "$out/list.txt")" -eq 10
 "$bin" experiments run all --reduced -o "$out" -q > "$out/run.txt" 2> "$out/err"
 check "run all --reduced exits 0 ($(tail -1 "$out/err"))" test $? -eq 0
-for e in orientation retrieval prediction timing parameters/particles parameters/levels two_drivers speed field_resolution weights; do
+for e in orientation retrieval prediction timing parameters/particles parameters/levels two_drivers speed field_resolution weights margin; do
   check "$e writes result.md" grep -q "^# " "$out/$e/result.md"
 done
 check "orientation writes distances.svg" grep -q "<svg" "$out/orientation/distances.svg"
@@ -56,5 +56,11 @@ check "weights: four protocols per dataset" test "$(awk -F, '$2 == "paper" || $2
 check "weights: fitted on all families >= the paper's weights (mean in-sample mAP)" awk -F, '$2 == "paper" { p += $3 } $2 == "all_families" { a += $3 } END { exit !(a >= p) }' "$w"
 "$bin" retrieve "$out/weights/body" --weights-file "$out/weights/weights_all_families.json" -q -o "$out/weights/body_check" > "$out/weights/retrieve.txt"
 check "weights: retrieve --weights-file reproduces the fitted mAP on body" awk -F, -v got="$(awk '$1 == "overall" { print $3 }' "$out/weights/retrieve.txt")" '$1 == "body" && $2 == "all_families" { exit !(got - $3 < 1e-5 && $3 - got < 1e-5) }' "$w"
+
+# Margin: coarser histograms separate seating's classes further (ratio at 4 bins > at 16),
+# and the 16-bin row is the signature's default figure (as retrieval reports it).
+m="$out/margin/margin.csv"
+check "margin: seating's ratio grows from 16 to 4 bins" awk -F, '$1 == "seating" && $3 == 1 { r1 = $5 } $1 == "seating" && $3 == 4 { r4 = $5 } END { exit !(r4 > r1) }' "$m"
+check "margin: body's 16-bin mAP is retrieval's" awk -F, -v want="$(awk -F, '$1 == "body" && $2 == "signature" { print $3 }' "$r")" '$1 == "body" && $3 == 1 { exit !($4 - want < 1e-5 && want - $4 < 1e-5) }' "$m"
 
 finish

@@ -206,6 +206,25 @@ TEST(Runner, ReplayOfAWrittenTrajectoryReproducesTheSignature) {
 // Regression (faults): `-o` naming a file ran the whole simulation before failing; a failed
 // run left a complete-looking signature beside partial files; a rerun left an older run's
 // frames in the same series.
+TEST(Runner, MergedBinsAreTheSignatureOfACoarserEncoder) {
+  // Bins are equal intervals of [0, 1]: 16 bins merged in pairs are what 8 bins record.
+  Scene fine = quickScene();
+  fine.encoder.bins = 16;
+  Scene coarse = fine;
+  coarse.encoder.bins = 8;
+  const landscape::Signature merged = landscape::mergeBins(runScene(fine, {}).signature, 2);
+  const landscape::Signature direct = runScene(coarse, {}).signature;
+  ASSERT_EQ(merged.spans.size(), direct.spans.size());
+  for (std::size_t s = 0; s < direct.spans.size(); ++s) {
+    for (int a = 0; a < landscape::kAttributeCount; ++a) {
+      ASSERT_EQ(merged.spans[s].histograms[a].size(), direct.spans[s].histograms[a].size());
+      for (std::size_t b = 0; b < direct.spans[s].histograms[a].size(); ++b) {
+        EXPECT_NEAR(merged.spans[s].histograms[a][b], direct.spans[s].histograms[a][b], 1e-12);
+      }
+    }
+  }
+}
+
 TEST(Runner, WallsThinnerThanTheFluidParticlesAreWarnedAbout) {
   Scene s = loadScene(resolveScenePath("pour_cup"));
   EXPECT_TRUE(planScene(s).warnings.empty());  // 0.02 m walls, r = 0.01 m

@@ -30,6 +30,28 @@ TEST(Distance, IsZeroOnItselfAndSymmetric) {
   EXPECT_EQ(distance(a, b, {}, 0), distance(b, a, {}, 0));
 }
 
+TEST(MergeBins, SumsAdjacentBinsIntoAValidSignature) {
+  const Signature a = randomSignature(5);
+  ASSERT_EQ(a.settings.bins % 4, 0);
+  const Signature m = mergeBins(a, 4);
+  EXPECT_EQ(m.settings.bins, a.settings.bins / 4);
+  EXPECT_NO_THROW(validateSignature(m, "merged"));
+  for (std::size_t s = 0; s < a.spans.size(); ++s) {
+    for (int at = 0; at < kAttributeCount; ++at) {
+      const auto& fine = a.spans[s].histograms[at];
+      const auto& coarse = m.spans[s].histograms[at];
+      ASSERT_EQ(coarse.size(), fine.size() / 4);
+      for (std::size_t b = 0; b < coarse.size(); ++b) {
+        EXPECT_NEAR(coarse[b], fine[4 * b] + fine[4 * b + 1] + fine[4 * b + 2] + fine[4 * b + 3],
+                    1e-15);
+      }
+    }
+  }
+  EXPECT_EQ(distance(mergeBins(a, 1), a), 0.0);
+  EXPECT_THROW(mergeBins(a, 0), ConfigError);
+  EXPECT_THROW(mergeBins(a, a.settings.bins + 1), ConfigError);
+}
+
 TEST(Distance, IsTheWeightedMeanOfAttributeDistances) {
   const Signature a = randomSignature(3), b = randomSignature(4);
   AttributeWeights w;
