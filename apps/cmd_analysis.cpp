@@ -132,15 +132,22 @@ struct AnalysisArgs {
   double train_fraction = 0.5;
   // predict
   int neighbours = 1;
-  int merge_bins = 1;  ///< sum this many adjacent histogram bins (landscape::mergeBins)
+  /// Sum this many adjacent histogram bins (landscape::mergeBins); 0: the dataset's own
+  /// (DatasetFolder::merge_bins, from its spec's `merge_bins`).
+  int merge_bins = 0;
 };
+
+int mergeBinsOf(const DatasetFolder& ds, const AnalysisArgs& a) {
+  return a.merge_bins > 0 ? a.merge_bins : ds.merge_bins;
+}
 
 /// The dataset's signatures as the analysis compares them (--merge-bins applied).
 std::vector<landscape::Signature> analysedSignatures(const DatasetFolder& ds, const AnalysisArgs& a,
                                                      const ProgressFn& progress) {
   std::vector<landscape::Signature> sigs = scenes::readDatasetSignatures(ds, progress);
-  if (a.merge_bins != 1) {
-    for (landscape::Signature& s : sigs) s = landscape::mergeBins(s, a.merge_bins);
+  const int merge = mergeBinsOf(ds, a);
+  if (merge != 1) {
+    for (landscape::Signature& s : sigs) s = landscape::mergeBins(s, merge);
   }
   return sigs;
 }
@@ -223,9 +230,10 @@ void printQuery(const DatasetFolder& ds, const AnalysisArgs& a, const CommonOpti
   } else {
     const auto sigs = analysedSignatures(ds, a, makeProgressPrinter(common.quiet));
     const auto w = resolveWeights(a);
-    const auto q = self != static_cast<std::size_t>(-1)
-                       ? sigs[self]
-                       : landscape::mergeBins(landscape::readSignature(a.query), a.merge_bins);
+    const auto q =
+        self != static_cast<std::size_t>(-1)
+            ? sigs[self]
+            : landscape::mergeBins(landscape::readSignature(a.query), mergeBinsOf(ds, a));
     for (std::size_t j = 0; j < d.size(); ++j) {
       try {
         d[j] = landscape::distance(q, sigs[j], w);
@@ -370,8 +378,12 @@ void retrieve(const AnalysisArgs& a, const CommonOptions& common) {
   const auto curves = prCurves(r);
   analysis::writePrCurvesSvg(out / "pr_curve.svg", curves,
                              "retrieval (" + a.descriptor + "): " + ds.dir.filename().string());
-  std::printf("%zu items, %zu classes, descriptor %s\n", ds.items.size(), r.classes.size(),
-              a.descriptor.c_str());
+  const int merge = mergeBinsOf(ds, a);
+  std::printf("%zu items, %zu classes, descriptor %s%s\n", ds.items.size(), r.classes.size(),
+              a.descriptor.c_str(),
+              merge != 1 && descriptorOf(a) == Descriptor::Signature
+                  ? (" (every " + std::to_string(merge) + " adjacent bins merged)").c_str()
+                  : "");
   for (const auto& c : r.classes) {
     std::printf("  %-20s mAP %s  (%zu items)\n", c.label.c_str(),
                 c.queries ? num(c.map).c_str() : "n/a (single item)", c.items);
@@ -517,7 +529,8 @@ void report(const AnalysisArgs& a, const CommonOptions& common, std::size_t neig
                  " " + num(w.w[i]);
     }
   }
-  if (a.merge_bins != 1) weights += "; " + std::to_string(a.merge_bins) + " bins merged";
+  if (const int merge = mergeBinsOf(ds, a); merge != 1 && descriptorOf(a) == Descriptor::Signature)
+    weights += "; every " + std::to_string(merge) + " adjacent bins merged";
   in.facts.emplace_back("descriptor",
                         a.descriptor + (weights.empty() ? "" : " (weights " + weights + ")"));
   for (std::size_t i = 0; i < ds.items.size(); ++i) {
@@ -541,7 +554,8 @@ void addCommon(CLI::App* cmd, AnalysisArgs& a) {
   cmd->add_option("--weights-file", a.weights_file, "weights.json written by --fit-weights");
   cmd->add_option("--merge-bins", a.merge_bins,
                   "Compare histograms with this many adjacent bins summed (a divisor of the "
-                  "signatures' bins; docs/analysis.md)")
+                  "signatures' bins; default: the dataset spec's merge_bins, else 1; "
+                  "docs/analysis.md)")
       ->check(CLI::Range(1, 1024));
 }
 

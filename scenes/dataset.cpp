@@ -482,6 +482,11 @@ DatasetSpec loadDatasetSpec(const fs::path& path) {
   spec.template_scene = resolveTemplate(root.required<std::string>("template"));
   root.optional("seed", spec.seed);
   root.optional("allow_mixed_settings", spec.allow_mixed_settings);
+  root.optional("merge_bins", spec.merge_bins);
+  if (spec.merge_bins < 1) {
+    throw ConfigError(file + ": /merge_bins is " + std::to_string(spec.merge_bins) +
+                      " (valid: an integer >= 1 that divides the templates' bins)");
+  }
   std::string up(upAxisName(spec.placement.up)), fit(fitRuleName(spec.placement.fit));
   root.optional("up", up);
   spec.placement.up = upAxisFromName(up, file + ": /up");

@@ -51,6 +51,10 @@ struct DatasetSpec {
   /// Run templates whose signatures are not comparable (checkTemplatesComparable) anyway;
   /// the analysis commands then refuse the dataset as a whole.
   bool allow_mixed_settings = false;
+  /// The analysis commands' default --merge-bins for this dataset (landscape::mergeBins;
+  /// JSON `merge_bins`, >= 1): recorded in dataset.json under `analysis`, outside the
+  /// identity a resume checks, so that changing it never refuses a folder.
+  int merge_bins = 1;
   std::filesystem::path source;  ///< the spec file, for messages (empty on the command line)
 
   /// The template `object` runs: its own, else the dataset's.

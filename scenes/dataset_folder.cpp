@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "il/core/atomic_file.h"
 #include "il/core/error.h"
 #include "il/core/json.h"
 #include "il/landscape/signature_io.h"
@@ -54,6 +55,23 @@ DatasetFolder readDatasetFolder(const fs::path& dir) {
     ds.meshes.push_back(mesh.empty() ? fs::path() : dir / mesh);
   }
   if (ds.items.empty()) throw DataError(indexPath.string() + ": no item has status \"done\"");
+  const fs::path manifestPath = dir / "dataset.json";
+  std::error_code ec;
+  if (fs::is_regular_file(manifestPath, ec)) {
+    const nlohmann::json m = parseJson(readFile(manifestPath), manifestPath.string());
+    const nlohmann::json* merge =
+        m.contains("analysis") && m["analysis"].is_object() && m["analysis"].contains("merge_bins")
+            ? &m["analysis"]["merge_bins"]
+            : nullptr;
+    if (merge) {
+      if (!merge->is_number_integer() || merge->get<long long>() < 1 ||
+          merge->get<long long>() > 1024) {
+        throw IoError(manifestPath.string() +
+                      ": /analysis/merge_bins must be an integer in [1, 1024]");
+      }
+      ds.merge_bins = merge->get<int>();
+    }
+  }
   return ds;
 }
 

@@ -27,6 +27,8 @@ struct DatasetFolder {
   std::vector<std::filesystem::path> signatures;  ///< `dir / signature` of each item
   std::vector<std::filesystem::path> meshes;      ///< `dir / mesh`, empty when the line has none
   std::vector<FailedItem> failed;                 ///< lines with status "failed", not kept above
+  /// dataset.json's `analysis/merge_bins` (DatasetSpec::merge_bins); 1 without one.
+  int merge_bins = 1;
 
   std::size_t size() const { return items.size(); }
 };

@@ -106,6 +106,7 @@ Json manifest(const DatasetSpec& spec, const std::vector<Scene>& templates, std:
       {"objects", objects},
       {"variants", variants},
       {"items", items},
+      {"analysis", {{"merge_bins", spec.merge_bins}}},
       {"shard", {{"index", shard.index}, {"count", shard.count}}}};
 }
 
@@ -113,6 +114,7 @@ Json manifest(const DatasetSpec& spec, const std::vector<Scene>& templates, std:
 /// absolute paths (shards may run on machines with different folders).
 Json identity(Json m) {
   m.erase("shard");
+  m.erase("analysis");  // how to compare the items, not what they are
   if (m.contains("template")) m["template"].erase("path");
   if (m.contains("templates")) {
     for (auto& t : m["templates"]) t.erase("path");
@@ -221,6 +223,13 @@ DatasetSummary runDataset(const DatasetSpec& spec, const DatasetRunOptions& opti
     templates.back().source = t;  // as templateFor looks it up
   }
   checkTemplatesComparable(spec, templates);
+  for (const Scene& t : templates) {
+    if (t.encoder.bins % spec.merge_bins != 0) {
+      throw ConfigError(where + ": /merge_bins " + std::to_string(spec.merge_bins) +
+                        " does not divide the " + std::to_string(t.encoder.bins) +
+                        " bins of template " + t.source.string());
+    }
+  }
   // A variant that cannot move a template's drivers fails every item alike: say so now.
   for (const Scene& templ : templates) {
     for (const Arrangement& v : spec.variants) {

@@ -15,6 +15,7 @@
 #include "il/core/error.h"
 #include "il/core/folder_lock.h"
 #include "il/core/mesh_probes.h"
+#include "il/scenes/dataset_folder.h"
 #include "il/scenes/dataset_status.h"
 
 namespace il::scenes {
@@ -341,6 +342,32 @@ TEST(Dataset, OpeningAnchorAndThinWallWarningsReachTheItems) {
         std::string::npos)
         << e.what();
   }
+}
+
+TEST(Dataset, MergeBinsIsTheAnalysisDefaultAndNotTheIdentity) {
+  // Recorded in dataset.json for the analysis; a folder run under another value resumes.
+  const fs::path dir = kDir / "merge_bins";
+  fs::remove_all(dir);
+  DatasetSpec spec = smallSpec();
+  ASSERT_EQ(run(spec, dir).done, 6u);
+  EXPECT_EQ(readDatasetFolder(dir).merge_bins, 1);
+  spec.merge_bins = 4;
+  const DatasetSummary again = run(spec, dir);
+  EXPECT_EQ(again.skipped, 6u);
+  EXPECT_EQ(nlohmann::json::parse(readFile(dir / "dataset.json"))["analysis"]["merge_bins"], 4);
+  EXPECT_EQ(readDatasetFolder(dir).merge_bins, 4);
+  spec.merge_bins = 3;  // does not divide the template's 16 bins
+  try {
+    run(spec, kDir / "merge_bins_3");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/merge_bins 3 does not divide the 16 bins"),
+              std::string::npos)
+        << e.what();
+  }
+  writeText(kDir / "inputs" / "bad_merge.json",
+            R"({ "template": "template.json", "objects": ["builtin:box"], "merge_bins": 0 })");
+  EXPECT_THROW(loadDatasetSpec(kDir / "inputs" / "bad_merge.json"), ConfigError);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // `predict` (apps/cmd_analysis.cpp), with results as numpy arrays.
 #include <algorithm>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -90,20 +91,28 @@ py::dict classRatios(const DistanceMatrix& d, const std::vector<std::string>& la
   return out;
 }
 
-/// A dataset folder with its signatures, read once.
+/// A dataset folder with its signatures, read once, and the signatures as the analyses
+/// compare them (`merge_bins` adjacent bins summed; by default the dataset's own, as the CLI).
 class Dataset {
  public:
-  explicit Dataset(const std::filesystem::path& dir) : folder_(scenes::readDatasetFolder(dir)) {
+  Dataset(const std::filesystem::path& dir, std::optional<int> mergeBins)
+      : folder_(scenes::readDatasetFolder(dir)) {
     signatures_ = scenes::readDatasetSignatures(folder_);
+    mergeBins_ = mergeBins.value_or(folder_.merge_bins);
+    if (mergeBins_ < 1)
+      throw ConfigError("merge_bins must be >= 1, got " + std::to_string(mergeBins_));
+    for (const auto& s : signatures_) compared_.push_back(landscape::mergeBins(s, mergeBins_));
   }
 
   const scenes::DatasetFolder& folder() const { return folder_; }
   const std::vector<landscape::Signature>& signatures() const { return signatures_; }
+  const std::vector<landscape::Signature>& compared() const { return compared_; }
+  int mergeBins() const { return mergeBins_; }
 
   DistanceMatrix distances(py::handle weights, int span) const {
     const landscape::AttributeWeights w = weightsFrom(weights);
     py::gil_scoped_release release;
-    return analysis::signatureDistanceMatrix(signatures_, w, span, folder_.items);
+    return analysis::signatureDistanceMatrix(compared_, w, span, folder_.items);
   }
 
   /// `landscape retrieve --query`: the k nearest items of an item id, a signature file or a
@@ -114,16 +123,16 @@ class Dataset {
     landscape::Signature q;
     std::string name;
     if (py::isinstance<PySignature>(query)) {
-      q = query.cast<const PySignature&>().value;
+      q = landscape::mergeBins(query.cast<const PySignature&>().value, mergeBins_);
       name = "<Signature>";
     } else {
       name = toPath(query).string();
       const auto found = std::find(folder_.items.begin(), folder_.items.end(), name);
       if (found != folder_.items.end()) {
         self = static_cast<std::size_t>(found - folder_.items.begin());
-        q = signatures_[self];
+        q = compared_[self];
       } else if (std::filesystem::exists(name)) {
-        q = landscape::readSignature(name);
+        q = landscape::mergeBins(landscape::readSignature(name), mergeBins_);
       } else {
         throw ConfigError("query: '" + name + "' is neither an item of " + folder_.dir.string() +
                           " nor a file");
@@ -132,7 +141,7 @@ class Dataset {
     std::vector<double> d(signatures_.size());
     for (std::size_t j = 0; j < d.size(); ++j) {
       try {
-        d[j] = landscape::distance(q, signatures_[j], w);
+        d[j] = landscape::distance(q, compared_[j], w);
       } catch (const IncompatibleError& e) {
         throw IncompatibleError("query '" + name + "' vs item '" + folder_.items[j] +
                                 "': " + e.what());
@@ -147,7 +156,8 @@ class Dataset {
 
  private:
   scenes::DatasetFolder folder_;
-  std::vector<landscape::Signature> signatures_;
+  std::vector<landscape::Signature> signatures_, compared_;
+  int mergeBins_ = 1;
 };
 
 std::vector<std::string> pathStrings(const std::vector<std::filesystem::path>& paths) {
@@ -259,12 +269,15 @@ void bindDataset(py::module_& m) {
   py::class_<Dataset>(m, "Dataset",
                       "A dataset folder (docs/dataset_format.md): its done items, labels and "
                       "signatures, and the analyses of retrieve, embed and predict.")
-      .def(py::init([](py::handle path) {
+      .def(py::init([](py::handle path, std::optional<int> mergeBins) {
              const std::filesystem::path dir = toPath(path);
              py::gil_scoped_release release;
-             return std::make_unique<Dataset>(dir);
+             return std::make_unique<Dataset>(dir, mergeBins);
            }),
-           py::arg("path"))
+           py::arg("path"), py::arg("merge_bins") = py::none())
+      .def_property_readonly(
+          "merge_bins", [](const Dataset& d) { return d.mergeBins(); },
+          "Adjacent histogram bins the analyses sum (--merge-bins; the dataset's own by default).")
       .def_property_readonly("path", [](const Dataset& d) { return d.folder().dir.string(); })
       .def_property_readonly("items", [](const Dataset& d) { return d.folder().items; })
       .def_property_readonly("labels", [](const Dataset& d) { return d.folder().labels; })
@@ -325,8 +338,8 @@ void bindDataset(py::module_& m) {
             o.neighbours = neighbours;
             o.validate("predict");
             py::gil_scoped_release release;
-            return Prediction{analysis::evaluatePrediction(d.signatures(), d.folder().labels, o,
-                                                           d.folder().items)};
+            return Prediction{
+                analysis::evaluatePrediction(d.compared(), d.folder().labels, o, d.folder().items)};
           },
           py::arg("weights") = py::none(), py::arg("neighbours") = 1,
           "What `landscape predict` reports (predict.csv).")

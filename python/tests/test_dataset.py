@@ -44,11 +44,17 @@ def test_distance_matrix_is_distances_csv(ds, seating):
     assert d.shape == (9, 9) and d.dtype == np.float64
     assert [[g9(v) for v in row] for row in d] == [r[1:] for r in table[1:]]
     assert np.array_equal(d, d.T) and not d.diagonal().any()
+    # seating.json compares its histograms with 4 adjacent bins merged (merge_bins), as the
+    # CLI does; merge_bins=1 compares them as stored, as il.distance does.
+    assert ds.merge_bins == 4
+    raw = il.Dataset(str(seating), merge_bins=1)
+    assert raw.merge_bins == 1
+    assert not np.array_equal(raw.distance_matrix(), d)
     sig = ds.signatures
-    assert d[0, 5] == il.distance(sig[0], sig[5])
-    weighted = ds.distance_matrix(weights={"orientation": 0})
+    assert raw.distance_matrix()[0, 5] == il.distance(sig[0], sig[5])
+    weighted = raw.distance_matrix(weights={"orientation": 0})
     assert weighted[0, 5] == il.distance(sig[0], sig[5], weights={"orientation": 0})
-    assert ds.distance_matrix(span=0)[0, 5] == il.distance(sig[0], sig[5], span=0)
+    assert raw.distance_matrix(span=0)[0, 5] == il.distance(sig[0], sig[5], span=0)
 
 
 def test_embedding_is_embedding_csv(ds, seating):
