@@ -182,7 +182,8 @@ void transferInteraction(const SaliencyArgs& args, const CommonOptions& common) 
   // reference a transfer should come close to, and B's run for the correspondence.
   std::optional<std::size_t> derived;
   for (std::size_t i = 0; i < sceneA.drivers.size() && !derived; ++i) {
-    if (sceneA.drivers[i].skinned.from_object) derived = i;
+    const scenes::DriverSpec& d = sceneA.drivers[i];
+    if (d.type == "skinned" && !d.skinned.rig.empty() && d.skinned.from_object) derived = i;
   }
   const TransferRun a = runForTransfer(frozen, dir / "a", settings, common);
   analysis::CorrespondenceSettings cs = args.correspondence;
@@ -332,6 +333,7 @@ void registerSaliencyCommands(CommandSet& commands) {
                 "Saliency bands that regions are grown in");
 
   auto tr = std::make_shared<SaliencyArgs>();
+  tr->output = "out/transfer";
   CLI::App* t = commands.add(
       "transfer",
       "Move a scene's interaction onto other objects where they correspond to the part of its "
