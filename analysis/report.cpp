@@ -72,7 +72,7 @@ h1{margin-bottom:4px}h2{margin-top:32px;border-bottom:1px solid #ccc}
 .figs{display:flex;flex-wrap:wrap;gap:16px}.figs figure{margin:0;flex:1 1 560px;max-width:880px}
 .figs figure.narrow{flex-basis:440px;max-width:620px}.figs svg{width:100%;height:auto;border:1px solid #ddd}figcaption{color:#555;font-size:90%}
 table{border-collapse:collapse}th,td{padding:4px 10px;border-bottom:1px solid #eee;text-align:left;vertical-align:top}
-td.num,th.num{text-align:right}.note{color:#888;font-style:italic}
+td.num,th.num{text-align:right}.note{color:#888;font-style:italic}.warning{color:#b35c00}
 ol.nb{margin:0;padding-left:22px}.same{color:#1a7f37}.other{color:#b42318}
 img{display:block;border:1px solid #ddd}#filter{margin:8px 0;padding:4px;width:320px}
 )";
@@ -209,8 +209,11 @@ std::string datasetReportHtml(const ReportInput& in, const ProgressFn& progress)
     for (std::size_t j = 0; j < n; ++j) row[j] = in.distances(i, j);
     html << "<tr class=\"item\" id=\"item-" << i << "\" data-key=\""
          << svgEscaped(lower(item.name + " " + item.label)) << "\"><td>"
-         << thumbnail(item, in.thumbnail_width) << "</td><td>" << svgEscaped(item.name)
-         << "</td><td>" << labelText(item.label) << "</td>";
+         << thumbnail(item, in.thumbnail_width) << "</td><td>" << svgEscaped(item.name);
+    for (const std::string& w : item.warnings) {
+      html << "<br><span class=\"warning\">warning: " << svgEscaped(w) << "</span>";
+    }
+    html << "</td><td>" << labelText(item.label) << "</td>";
     if (noClasses.empty())
       html << "<td class=\"num\">" << fixed(retrieval.average_precision[i], "%.3f") << "</td>";
     html << "<td><ol class=\"nb\">";

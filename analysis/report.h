@@ -18,8 +18,9 @@ namespace il::analysis {
 
 /// One item of the page.
 struct ReportItem {
-  std::string name, label;        ///< label "" when unlabelled
-  std::filesystem::path preview;  ///< a PNG shown as the item's thumbnail; empty: none
+  std::string name, label;            ///< label "" when unlabelled
+  std::filesystem::path preview;      ///< a PNG shown as the item's thumbnail; empty: none
+  std::vector<std::string> warnings;  ///< shown under the item's name (item.json `warnings`)
 };
 
 /// An item that failed, listed with its reason.

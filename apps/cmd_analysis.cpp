@@ -513,6 +513,26 @@ std::vector<std::pair<std::string, std::string>> manifestFacts(const DatasetFold
   return facts;
 }
 
+/// The `warnings` of an item's item.json (thin walls, ...); a line saying so when the file
+/// cannot be read, so that the page shows it rather than nothing.
+std::vector<std::string> itemWarnings(const fs::path& folder) {
+  const fs::path file = folder / "item.json";
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) return {};
+  try {
+    const nlohmann::json j = parseJson(readFile(file), file.string());
+    std::vector<std::string> out;
+    if (j.contains("warnings") && j["warnings"].is_array()) {
+      for (const auto& w : j["warnings"]) {
+        if (w.is_string()) out.push_back(w.get<std::string>());
+      }
+    }
+    return out;
+  } catch (const Error& e) {
+    return {std::string("item.json unreadable: ") + e.what()};
+  }
+}
+
 void report(const AnalysisArgs& a, const CommonOptions& common, std::size_t neighbours) {
   const DatasetFolder ds = scenes::readDatasetFolder(a.dataset);
   const fs::path file = a.output.empty() ? fs::path(a.dataset) / "report.html" : fs::path(a.output);
@@ -534,7 +554,8 @@ void report(const AnalysisArgs& a, const CommonOptions& common, std::size_t neig
   in.facts.emplace_back("descriptor",
                         a.descriptor + (weights.empty() ? "" : " (weights " + weights + ")"));
   for (std::size_t i = 0; i < ds.items.size(); ++i) {
-    in.items.push_back({ds.items[i], ds.labels[i], ds.signatures[i].parent_path() / "preview.png"});
+    const fs::path folder = ds.signatures[i].parent_path();
+    in.items.push_back({ds.items[i], ds.labels[i], folder / "preview.png", itemWarnings(folder)});
   }
   for (const auto& f : ds.failed) in.failed.push_back({f.item, f.label, f.error});
   AnalysisArgs distanceArgs = a;

@@ -31,7 +31,7 @@ ReportInput lineDataset(const fs::path& dir) {
   in.title = "line <test>";
   in.facts = {{"templates", "sweep_chair"}, {"seed", "7"}};
   for (std::size_t i = 0; i < x.size(); ++i)
-    in.items.push_back({"item" + std::to_string(i), i < 3 ? "a" : "b", {}});
+    in.items.push_back({"item" + std::to_string(i), i < 3 ? "a" : "b", {}, {}});
   RgbImage picture(960, 720, 40, 120, 200);
   writePng(dir / "good.png", picture);
   writeTextAtomically(dir / "broken.png", "not a png");
@@ -39,6 +39,7 @@ ReportInput lineDataset(const fs::path& dir) {
   in.items[1].preview = dir / "broken.png";
   in.items[2].preview = dir / "missing.png";
   in.items[3].name = "odd <name> & \"quotes\"";
+  in.items[4].warnings = {"walls < 2r"};
   in.failed.push_back({"item6", "b", "mesh not found"});
   in.distances = pairwiseDistances(
       x.size(), [&](std::size_t i, std::size_t j) { return std::abs(x[i] - x[j]); });
@@ -97,6 +98,9 @@ TEST_F(ReportTest, InlinesFiguresAndThumbnailsAndEscapesNames) {
             std::string::npos);
   EXPECT_NE(html.find("no preview (missing.png missing)"), std::string::npos);
   EXPECT_NE(html.find("odd &lt;name&gt; &amp; &quot;quotes&quot;"), std::string::npos);
+  EXPECT_NE(html.find("item4<br><span class=\"warning\">warning: walls &lt; 2r</span>"),
+            std::string::npos);
+  EXPECT_EQ(count(html, "class=\"warning\">"), 1u);
   EXPECT_EQ(html.find("odd <name>"), std::string::npos);
   EXPECT_NE(html.find("<h1>line &lt;test&gt;</h1>"), std::string::npos);
   EXPECT_NE(html.find("<td>item6</td><td>b</td><td>mesh not found</td>"), std::string::npos);
