@@ -91,18 +91,7 @@ expect_error "transfer of a wind tunnel" "a wind tunnel cannot be moved" transfe
 
 # A dataset whose objects are fitted to a half-size cup: walls of 0.01 m under a fluid of
 # 2r = 0.02 m. Each item says so on stderr, in its item.json and on the report page.
-cat > "$out/thin_pour.json" <<'JSON'
-{ "name": "thin_pour", "seed": 1,
-  "object": { "mesh": "builtin:cup", "transform": { "scale": 0.5 } },
-  "interaction_space": { "margin": 0.15 },
-  "drivers": [ { "type": "sph", "solver": { "particle_radius": 0.01 },
-    "emitters": [ { "type": "nozzle", "centre": [0, 0, 0.3], "direction": [0, 0, -1],
-                    "radius_metres": 0.03, "speed_metres_per_second": 1.0 } ],
-    "tracked_particle_count": 50 } ],
-  "capture": { "dt_seconds": 0.025, "duration_seconds": 0.05 },
-  "landscape": { "sensors": { "sample_distance": 0.05, "max_depth": 5 } } }
-JSON
-"$bin" dataset --scene "$out/thin_pour.json" --objects builtin:cup --objects 'builtin:cup_handle?seed=1' -o "$out/thin_ds" -q > /dev/null 2> "$out/thin_err"
+"$bin" dataset --scene "$(dirname "$0")/data/scenes/thin_pour.json" --objects builtin:cup --objects 'builtin:cup_handle?seed=1' -o "$out/thin_ds" -q > /dev/null 2> "$out/thin_err"
 check "a thin-walled dataset runs" test $? -eq 0
 check "each thin-walled item is warned about" test "$(grep -c "warning: .*thinner than the fluid particles' diameter" "$out/thin_err")" -eq 2
 check "item.json keeps the warning" grep -q '"warnings"' "$out/thin_ds/items/00000_cup/item.json"

@@ -290,18 +290,8 @@ TEST(Dataset, OpeningAnchorAndThinWallWarningsReachTheItems) {
   const fs::path root = kDir / "inputs";
   // A short pour into a half-size cup: a full-size cup fitted to it has 0.01 m walls,
   // under the fluid's 2r = 0.02 m.
-  writeText(root / "pour.json", R"({
-  "name": "short_pour", "seed": 1,
-  "object": { "mesh": "builtin:cup", "transform": { "scale": 0.5 } },
-  "interaction_space": { "margin": 0.15 },
-  "drivers": [ { "type": "sph", "solver": { "particle_radius": 0.01 },
-    "emitters": [ { "type": "nozzle", "centre": [0, 0, 0.3], "direction": [0, 0, -1],
-                    "radius_metres": 0.03, "speed_metres_per_second": 1.0 } ],
-    "tracked_particle_count": 50 } ],
-  "capture": { "dt_seconds": 0.025, "duration_seconds": 0.05 },
-  "landscape": { "sensors": { "sample_distance": 0.05, "max_depth": 5 } }
-})");
-  writeText(root / "pour_spec.json", R"({ "template": "pour.json", "anchor": "opening",
+  const std::string pour = std::string(IL_SOURCE_DIR) + "/tests/data/scenes/thin_pour.json";
+  writeText(root / "pour_spec.json", R"({ "template": ")" + pour + R"(", "anchor": "opening",
   "objects": ["builtin:cup", "builtin:cup_handle?seed=1"] })");
   const DatasetSpec spec = loadDatasetSpec(root / "pour_spec.json");
   EXPECT_EQ(spec.placement.anchor, Anchor::Opening);
@@ -322,7 +312,7 @@ TEST(Dataset, OpeningAnchorAndThinWallWarningsReachTheItems) {
   });
   ASSERT_EQ(s.done, 2u);
   ASSERT_EQ(warned.size(), 2u);
-  EXPECT_NE(warned[0].find("pour.json: /drivers/0: the object's wall is thinner"),
+  EXPECT_NE(warned[0].find("thin_pour.json: /drivers/0: the object's wall is thinner"),
             std::string::npos)
       << warned[0];
   const nlohmann::json item =
@@ -331,7 +321,7 @@ TEST(Dataset, OpeningAnchorAndThinWallWarningsReachTheItems) {
   EXPECT_EQ(nlohmann::json::parse(readFile(dir / "dataset.json"))["placement"]["anchor"],
             "opening");
 
-  writeText(root / "bad_spec.json", R"({ "template": "pour.json", "objects": ["builtin:cup"],
+  writeText(root / "bad_spec.json", R"({ "template": ")" + pour + R"(", "objects": ["builtin:cup"],
   "anchor": "centre" })");
   try {
     loadDatasetSpec(root / "bad_spec.json");
