@@ -178,6 +178,13 @@ Descriptor descriptorOf(const AnalysisArgs& a) {
   return a.descriptor == "d2" ? Descriptor::D2 : Descriptor::Lfd;
 }
 
+/// "every K adjacent bins merged" when signatures are compared merged, else "".
+std::string mergeNote(const DatasetFolder& ds, const AnalysisArgs& a) {
+  const int merge = mergeBinsOf(ds, a);
+  if (merge == 1 || descriptorOf(a) != Descriptor::Signature) return "";
+  return "every " + std::to_string(merge) + " adjacent bins merged";
+}
+
 /// The distance matrix of the chosen descriptor over the dataset's items.
 DistanceMatrix datasetDistances(const DatasetFolder& ds, const AnalysisArgs& a,
                                 const CommonOptions& common) {
@@ -378,12 +385,9 @@ void retrieve(const AnalysisArgs& a, const CommonOptions& common) {
   const auto curves = prCurves(r);
   analysis::writePrCurvesSvg(out / "pr_curve.svg", curves,
                              "retrieval (" + a.descriptor + "): " + ds.dir.filename().string());
-  const int merge = mergeBinsOf(ds, a);
+  const std::string merged = mergeNote(ds, a);
   std::printf("%zu items, %zu classes, descriptor %s%s\n", ds.items.size(), r.classes.size(),
-              a.descriptor.c_str(),
-              merge != 1 && descriptorOf(a) == Descriptor::Signature
-                  ? (" (every " + std::to_string(merge) + " adjacent bins merged)").c_str()
-                  : "");
+              a.descriptor.c_str(), merged.empty() ? "" : (" (" + merged + ")").c_str());
   for (const auto& c : r.classes) {
     std::printf("  %-20s mAP %s  (%zu items)\n", c.label.c_str(),
                 c.queries ? num(c.map).c_str() : "n/a (single item)", c.items);
@@ -549,8 +553,7 @@ void report(const AnalysisArgs& a, const CommonOptions& common, std::size_t neig
                  " " + num(w.w[i]);
     }
   }
-  if (const int merge = mergeBinsOf(ds, a); merge != 1 && descriptorOf(a) == Descriptor::Signature)
-    weights += "; every " + std::to_string(merge) + " adjacent bins merged";
+  if (const std::string merged = mergeNote(ds, a); !merged.empty()) weights += "; " + merged;
   in.facts.emplace_back("descriptor",
                         a.descriptor + (weights.empty() ? "" : " (weights " + weights + ")"));
   for (std::size_t i = 0; i < ds.items.size(); ++i) {
