@@ -133,6 +133,13 @@ inline F4 distance2(const Packet& t, float px, float py, float pz) {
   return (inside >= 0.f).select(h * h, edges);
 }
 
+/// The exact (double precision) closest point to p on one lane's triangle.
+inline Vec3dLocal exactClosest(const Packet& packet, std::uint32_t lane, const Vec3dLocal& p) {
+  return closestOnTriangle(p, Vec3dLocal(packet.ax[lane], packet.ay[lane], packet.az[lane]),
+                           Vec3dLocal(packet.bx[lane], packet.by[lane], packet.bz[lane]),
+                           Vec3dLocal(packet.cx[lane], packet.cy[lane], packet.cz[lane]));
+}
+
 /// Four child boxes in structure-of-arrays form. child[k] >= 0 is a node index, < 0 is
 /// packet ~child[k]; an unused slot has an empty box (lo = +inf), never closer than anything.
 struct WideNode {
@@ -451,6 +458,67 @@ std::size_t SurfaceQuery::triangleCount() const {
 }
 
 SurfacePoint SurfaceQuery::closest(const Vec3f& query) const {
+  // An infinite bound always finds a triangle (the mesh has one, see the constructor).
+  return *search(query, std::numeric_limits<float>::infinity());
+}
+
+std::optional<SurfacePoint> SurfaceQuery::closestWithin(const Vec3f& query,
+                                                        float maxDistance) const {
+  if (!(maxDistance >= 0.f)) return std::nullopt;
+  const float slack = impl_->slackPerUnit * (query.cwiseAbs().maxCoeff() + impl_->scale);
+  const float reach = maxDistance + slack;
+  std::optional<SurfacePoint> found = search(query, reach * reach);
+  if (found && !(found->distance <= maxDistance)) found.reset();
+  return found;
+}
+
+void SurfaceQuery::within(const Vec3f& query, float maxDistance,
+                          std::vector<SurfacePoint>& out) const {
+  out.clear();
+  if (!(maxDistance >= 0.f)) return;
+  const std::vector<WideNode>& nodes = impl_->tree.nodes;
+  const std::vector<Packet>& packets = impl_->tree.packets;
+  const float px = query.x(), py = query.y(), pz = query.z();
+  const Vec3dLocal p = query.cast<double>();
+  // Boxes and float distances within slack of the bound are kept (see search), the exact
+  // double distance decides.
+  const float slack = impl_->slackPerUnit * (query.cwiseAbs().maxCoeff() + impl_->scale);
+  const float keep = maxDistance + slack, keep2 = keep * keep;
+  const double max2 = double(maxDistance) * maxDistance;
+  std::array<std::int32_t, kStackSize> stack;
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const std::int32_t child = stack[--top];
+    if (child < 0) {
+      const Packet& packet = packets[static_cast<std::size_t>(~child)];
+      const F4 d = distance2(packet, px, py, pz);
+      for (std::uint32_t lane = 0; lane < packet.count; ++lane) {
+        if (!(d[lane] <= keep2)) continue;
+        const Vec3dLocal q = exactClosest(packet, lane, p);
+        const double e2 = (p - q).squaredNorm();
+        if (!(e2 <= max2)) continue;
+        SurfacePoint hit;
+        hit.point = q.cast<float>();
+        hit.distance = static_cast<float>(std::sqrt(e2));
+        hit.triangle = packet.source[lane];
+        hit.normal = orientedNormal(Vec3f(packet.nx[lane], packet.ny[lane], packet.nz[lane]), query,
+                                    hit.point, impl_->onSurface);
+        out.push_back(hit);
+      }
+      continue;
+    }
+    const WideNode& node = nodes[static_cast<std::size_t>(child)];
+    const F4 boxes = boxDistance2(node, px, py, pz);
+    for (int k = 0; k < 4; ++k)
+      if (boxes[k] <= keep2) stack[top++] = node.child[k];
+  }
+  std::sort(out.begin(), out.end(), [](const SurfacePoint& a, const SurfacePoint& b) {
+    return a.distance < b.distance || (a.distance == b.distance && a.triangle < b.triangle);
+  });
+}
+
+std::optional<SurfacePoint> SurfaceQuery::search(const Vec3f& query, float bound2) const {
   const std::vector<WideNode>& nodes = impl_->tree.nodes;
   const std::vector<Packet>& packets = impl_->tree.packets;
   const float px = query.x(), py = query.y(), pz = query.z();
@@ -464,7 +532,7 @@ SurfacePoint SurfaceQuery::closest(const Vec3f& query) const {
   // shape of the tree.
   const float slack = impl_->slackPerUnit * (query.cwiseAbs().maxCoeff() + impl_->scale);
   float bestFast2 = std::numeric_limits<float>::infinity();
-  float keep2 = bestFast2;  // (sqrt(bestFast2) + slack)^2
+  float keep2 = bound2;  // (sqrt(bestFast2) + slack)^2 once a triangle was seen
   double bestExact2 = std::numeric_limits<double>::infinity();
   Vec3dLocal bestPoint = Vec3dLocal::Zero();
   std::uint32_t bestPacket = 0;
@@ -483,17 +551,14 @@ SurfacePoint SurfaceQuery::closest(const Vec3f& query) const {
       const Packet& packet = packets[index];
       const F4 d = distance2(packet, px, py, pz);
       const float m = d.minCoeff();
-      if (m < bestFast2) {
+      if (m < bestFast2 && m <= bound2) {
         bestFast2 = m;
         const float reach = std::sqrt(m) + slack;
-        keep2 = std::max(reach * reach, m);  // the best lane itself always gets settled
+        keep2 = std::min(bound2, std::max(reach * reach, m));  // the best lane is settled
       }
       for (std::uint32_t lane = 0; lane < packet.count; ++lane) {
         if (!(d[lane] <= keep2)) continue;
-        const Vec3dLocal q =
-            closestOnTriangle(p, Vec3dLocal(packet.ax[lane], packet.ay[lane], packet.az[lane]),
-                              Vec3dLocal(packet.bx[lane], packet.by[lane], packet.bz[lane]),
-                              Vec3dLocal(packet.cx[lane], packet.cy[lane], packet.cz[lane]));
+        const Vec3dLocal q = exactClosest(packet, lane, p);
         const double e2 = (p - q).squaredNorm();
         if (e2 < bestExact2 ||
             (e2 == bestExact2 && packet.source[lane] < packets[bestPacket].source[bestLane])) {
@@ -522,6 +587,7 @@ SurfacePoint SurfaceQuery::closest(const Vec3f& query) const {
     }
   }
 
+  if (bestExact2 == std::numeric_limits<double>::infinity()) return std::nullopt;
   const Packet& packet = packets[bestPacket];
   SurfacePoint result;
   result.point = bestPoint.cast<float>();

@@ -4,6 +4,8 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
+#include <vector>
 
 #include "il/core/mesh.h"
 
@@ -38,12 +40,25 @@ class SurfaceQuery {
   /// query gives an unspecified point.
   SurfacePoint closest(const Vec3f& query) const;
 
+  /// @brief The closest point if the surface comes within `maxDistance` of `query` (the
+  /// same point as closest()), nothing otherwise. Subtrees farther than maxDistance are
+  /// never visited, so a query far from the surface costs a few box tests.
+  std::optional<SurfacePoint> closestWithin(const Vec3f& query, float maxDistance) const;
+
+  /// @brief Every triangle that comes within `maxDistance` of `query`, each with its own
+  /// closest point and normal (as closest() gives them), appended to `out` (cleared first)
+  /// in increasing distance, ties by triangle index.
+  void within(const Vec3f& query, float maxDistance, std::vector<SurfacePoint>& out) const;
+
   /// Number of triangles in the hierarchy (degenerate ones are left out).
   std::size_t triangleCount() const;
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  /// Branch and bound from an initial bound on the squared distance; nullopt if no
+  /// triangle is within it.
+  std::optional<SurfacePoint> search(const Vec3f& query, float bound2) const;
 };
 
 /// @brief Brute-force reference: closest point by testing every triangle. O(n) per query;

@@ -126,6 +126,7 @@ void readSolver(ObjectReader r, sph::SolverSettings& s) {
   r.optional("min_time_step_seconds", s.min_time_step_seconds);
   r.optional("max_time_step_seconds", s.max_time_step_seconds);
   r.optional("sort_interval", s.sort_interval);
+  r.optional("boundary_model", s.boundary_model);
   r.optional("boundary_correction", s.boundary_correction);
   r.optional("boundary_min_distance_factor", s.boundary_min_distance_factor);
   r.optional("boundary_rest_distance_factor", s.boundary_rest_distance_factor);

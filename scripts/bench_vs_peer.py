@@ -44,10 +44,11 @@ def run(cmd, env=None):
     return out, wall, usage.ru_maxrss * 1024
 
 
-def ours(binary, radius, seconds, threads, volume_factor):
+def ours(binary, radius, seconds, threads, volume_factor, model):
     out, wall, rss = run([binary, "--radius", str(radius), "--time", str(seconds),
                           "--threads", str(threads), "--viscosity-model", "standard",
-                          "--viscosity", "0.01", "--volume-factor", str(volume_factor)])
+                          "--viscosity", "0.01", "--volume-factor", str(volume_factor),
+                          "--boundary-model", model])
     r = json.loads(out.strip().splitlines()[-1])
     return {"fluid": r["fluid_particles"], "steps": r["steps"], "wall": wall,
             "stepping": r["wall_s"], "rss": rss}
@@ -97,6 +98,8 @@ def main():
     ap.add_argument("--volume-factors", type=float, nargs="+", default=[1.0, 0.8],
                     help="this project's runs: particle volume / lattice volume (1: blocks at "
                     "rest density; 0.8: the peer's mass per particle)")
+    ap.add_argument("--boundary-models", nargs="+", default=["particles", "distance"],
+                    help="this project's boundary models (SolverSettings::boundary_model)")
     ap.add_argument("--json", help="also write every run here (JSON lines)")
     a = ap.parse_args()
     rows = []
@@ -106,23 +109,25 @@ def main():
                 p = peer(a.peer, a.peer_scene, radius, a.time, a.threads, work)
                 print(f"r = {radius}: peer {p['wall']:.1f} s", file=sys.stderr)
                 for factor in a.volume_factors:
-                    o = ours(a.ours, radius, a.time, a.threads, factor)
-                    rows.append({"radius": radius, "repeat": repeat, "volume_factor": factor,
-                                 "ours": o, "peer": p})
-                    print(f"r = {radius}, volume factor {factor}: ours {o['wall']:.1f} s",
-                          file=sys.stderr)
+                    for model in a.boundary_models:
+                        o = ours(a.ours, radius, a.time, a.threads, factor, model)
+                        rows.append({"radius": radius, "repeat": repeat, "volume_factor": factor,
+                                     "boundary": model, "ours": o, "peer": p})
+                        print(f"r = {radius}, volume factor {factor}, {model}: ours "
+                              f"{o['wall']:.1f} s", file=sys.stderr)
     if a.json:
         with open(a.json, "w") as f:
             for row in rows:
                 f.write(json.dumps(row) + "\n")
     print(f"{a.time} s simulated, {a.threads} threads\n")
-    print("| r (m) | volume factor | fluid particles | steps (ours / peer) "
+    print("| r (m) | volume factor | boundary | fluid particles | steps (ours / peer) "
           "| time to solution, s (ours / peer) | peer ÷ ours | stepping, s (ours / peer) "
           "| peak RSS per fluid particle, B (ours / peer) |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|")
     for row in rows:
         o, p = row["ours"], row["peer"]
-        print(f"| {row['radius']} | {row['volume_factor']} | {o['fluid']:,} / {p['fluid']:,} "
+        print(f"| {row['radius']} | {row['volume_factor']} | {row['boundary']} "
+              f"| {o['fluid']:,} / {p['fluid']:,} "
               f"| {o['steps']} / {p['steps']} "
               f"| {o['wall']:.1f} / {p['wall']:.1f} | {p['wall'] / o['wall']:.2f} "
               f"| {o['stepping']:.1f} / {p['stepping']:.1f} "

@@ -125,10 +125,12 @@ std::vector<float> computeBoundaryVolumes(std::span<const Vec3f> points, const K
 }
 
 BoundaryObject::BoundaryObject(std::string name, const TriangleMesh& meshInObject,
-                               float spacingMetres, const Kernel& kernel)
+                               float spacingMetres, const Kernel& kernel, bool withParticles)
     : name_(std::move(name)), mesh_(meshInObject) {
   mesh_.validate("boundary '" + name_ + "'");
   surface_ = std::make_unique<SurfaceQuery>(mesh_);
+  bounds_ = mesh_.bounds();
+  if (!withParticles) return;
   local_ = sampleBoundaryParticles(mesh_, spacingMetres);
   volume_ = computeBoundaryVolumes(local_, kernel);
   triangle_.resize(local_.size());

@@ -46,9 +46,11 @@ std::vector<float> computeBoundaryVolumes(std::span<const Vec3f> points, const K
 /// boundary point x is linear + angular x (x - worldFromObject.translation()).
 class BoundaryObject {
  public:
+  /// `withParticles` false: no boundary particles (the distance boundary model, which
+  /// uses only the mesh and its closest-point queries).
   /// @throw DataError when the mesh is unusable (see TriangleMesh::validate).
   BoundaryObject(std::string name, const TriangleMesh& meshInObject, float spacingMetres,
-                 const Kernel& kernel);
+                 const Kernel& kernel, bool withParticles = true);
 
   const std::string& name() const { return name_; }
   std::size_t size() const { return local_.size(); }
@@ -59,6 +61,8 @@ class BoundaryObject {
   /// particle's boundary neighbours stand for (the leak guard tests crossings against them).
   std::span<const std::uint32_t> sampleTriangles() const { return triangle_; }
   const TriangleMesh& mesh() const { return mesh_; }
+  /// The mesh's bounding box in the object frame.
+  const Aabb& bounds() const { return bounds_; }
   /// Closest-point queries on the mesh, in the object frame.
   const SurfaceQuery& surface() const { return *surface_; }
 
@@ -78,6 +82,7 @@ class BoundaryObject {
   std::string name_;
   TriangleMesh mesh_;
   std::unique_ptr<SurfaceQuery> surface_;
+  Aabb bounds_;
   std::vector<Vec3f> local_;
   std::vector<float> volume_;
   std::vector<std::uint32_t> triangle_;

@@ -74,6 +74,14 @@ void ViscosityStandard::addAccelerations(const StepContext& c, double, std::span
           const float s = (vi - c.boundaryVelocities[b]).dot(xib) / (xib.squaredNorm() + eps);
           wall += (c.boundaryVolumes[b] * overRatio * s * c.boundary.gradScale[k]) * xib;
         }
+        // Distance-model walls: the same sum integrated over the wall's half-space, a
+        // tensor with a normal and a tangential part (WallIntegrals::frictionNormal).
+        for (const WallContact& w : c.wallsOf(i)) {
+          const Vec3f rel = vi - w.velocity;
+          const float vn = rel.dot(w.normal);
+          wall += overRatio *
+                  (w.frictionNormal * vn * w.normal + w.frictionTangential * (rel - vn * w.normal));
+        }
       }
       acc[i] += fluidScale * sum + boundaryScale * wall;
     }

@@ -1,6 +1,7 @@
 #include "il/sph/pressure_solver_dfsph.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include <tbb/blocked_range.h>
@@ -72,6 +73,7 @@ void PressureSolverDFSPH::resize(std::size_t n) {
   kDivergence_.resize(n, 0.f);
   boundaryGrad_.resize(n);
   boundaryVel_.resize(n);
+  neighbors_.resize(n);
   x4_.resize(n);
   v4_.resize(n);
 }
@@ -105,7 +107,7 @@ void PressureSolverDFSPH::remap(std::span<const std::uint32_t> oldIndexOfNew) {
 
 std::size_t PressureSolverDFSPH::memoryBytes() const {
   return (alpha_.capacity() + source_.capacity() + k_.capacity() + kDensity_.capacity() +
-          kDivergence_.capacity() + boundaryVel_.capacity()) *
+          kDivergence_.capacity() + boundaryVel_.capacity() + neighbors_.capacity()) *
              sizeof(float) +
          (boundaryGrad_.capacity() + x4_.capacity() + v4_.capacity()) * sizeof(Vec4f);
 }
@@ -133,6 +135,13 @@ void PressureSolverDFSPH::computeFactors(const StepContext& c) {
         bsum += g;
         bvel += c.boundaryVelocities[b].dot(g);
       }
+      float wallNeighbors = 0.f;
+      for (const WallContact& w : c.wallsOf(i)) {
+        bsum += w.gradient;
+        bvel += w.velocity.dot(w.gradient);
+        wallNeighbors += w.neighbors;
+      }
+      neighbors_[i] = fl.count(i) + bl.count(i) + std::uint32_t(std::lround(wallNeighbors));
       boundaryGrad_[i] = Vec4f(bsum.x(), bsum.y(), bsum.z(), 0.f);
       boundaryVel_[i] = bvel;
       sum += bsum;
@@ -145,9 +154,9 @@ void PressureSolverDFSPH::computeFactors(const StepContext& c) {
 double PressureSolverDFSPH::computeDivergence(const StepContext& c, bool clampSparse) {
   tbb::parallel_for(Range(0, c.size()), [&](const Range& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      const std::uint32_t nn = c.fluid.lists->count(i) + c.boundary.lists->count(i);
-      source_[i] =
-          (clampSparse && nn < kMinNeighborsForDivergence) ? 0.f : std::max(0.f, densityRate(c, i));
+      source_[i] = (clampSparse && neighbors_[i] < kMinNeighborsForDivergence)
+                       ? 0.f
+                       : std::max(0.f, densityRate(c, i));
       k_[i] = source_[i] * alpha_[i];  // the next iteration's stiffness, if there is one
     }
   });

@@ -76,15 +76,16 @@ class PressureSolverDFSPH final : public PressureSolver {
   double densityTolerance_, divergenceTolerance_;
   int minIterations_, maxIterations_;
   bool divergenceSolve_, warmStart_;
-  double divergenceDt_ = 0;          // the step the last divergence solve ran with (s)
-  std::vector<float> alpha_;         // m^2
-  std::vector<float> source_;        // density error (ratio) or divergence (ratio per s)
-  std::vector<float> k_;             // this iteration's stiffness, m^2 (density) or m^2/s
-  std::vector<float> kDensity_;      // total kappa (1/s^2 scale) of the last density solve
-  std::vector<float> kDivergence_;   // accumulated stiffness of the last divergence solve
-  std::vector<Vec4f> boundaryGrad_;  // sum_b V_b gradW_ib of this step, 1/m (w = 0)
-  std::vector<float> boundaryVel_;   // sum_b V_b v_b . gradW_ib of this step, 1/s
-  std::vector<Vec4f> x4_, v4_;       // padded positions (m) and velocities (m/s), w = 0
+  double divergenceDt_ = 0;               // the step the last divergence solve ran with (s)
+  std::vector<float> alpha_;              // m^2
+  std::vector<float> source_;             // density error (ratio) or divergence (ratio per s)
+  std::vector<float> k_;                  // this iteration's stiffness, m^2 (density) or m^2/s
+  std::vector<float> kDensity_;           // total kappa (1/s^2 scale) of the last density solve
+  std::vector<float> kDivergence_;        // accumulated stiffness of the last divergence solve
+  std::vector<Vec4f> boundaryGrad_;       // sum_b V_b gradW_ib of this step, 1/m (w = 0)
+  std::vector<float> boundaryVel_;        // sum_b V_b v_b . gradW_ib of this step, 1/s
+  std::vector<std::uint32_t> neighbors_;  // fluid and boundary neighbours (walls' share)
+  std::vector<Vec4f> x4_, v4_;            // padded positions (m) and velocities (m/s), w = 0
 };
 
 }  // namespace il::sph

@@ -47,6 +47,7 @@ void PressureSolverWCSPH::solve(StepContext& ctx, double dt) {
       const NeighborLists& bl = *ctx.boundary.lists;
       for (std::uint32_t k = bl.offsets[i]; k < bl.offsets[i + 1]; ++k)
         a -= (ctx.boundaryVolumes[bl.indices[k]] * si) * ctx.boundary.gradW(k, xi);
+      for (const WallContact& w : ctx.wallsOf(i)) a -= si * w.gradient;
       ctx.velocities[i] += fdt * a;
     }
   });

@@ -62,6 +62,8 @@ Solver::Solver(SolverSettings settings, const PressureSolverRegistry& registry)
   } else if (settings_.viscosity > 0) {
     forces_.push_back(std::make_shared<ViscosityXSPH>(settings_.viscosity));
   }
+  if (settings_.boundary_model == "distance")
+    wallIntegrals_ = std::make_unique<WallIntegrals>(kernel_, 2.f * radius_);
   lastDt_ = settings_.max_time_step_seconds;
 }
 
@@ -94,15 +96,18 @@ void Solver::removeParticles(std::span<const std::uint8_t> keep) {
 }
 
 std::size_t Solver::addBoundary(const TriangleMesh& mesh, const std::string& name) {
+  const bool particles = !wallIntegrals_;
   requireMemory(settings_,
                 estimateMemory(settings_, double(fluid_.size()),
-                               double(bx_.size()) + boundaryParticleEstimate(mesh, radius_)),
+                               double(bx_.size()) +
+                                   (particles ? boundaryParticleEstimate(mesh, radius_) : 0.0)),
                 "boundary '" + name + "' (" + formatCount(double(mesh.triangleCount())) +
                     " triangles, " + formatCount(mesh.area()) + " m^2)",
                 false);
   // 1.5 r as SPlisHSPlasH's regular triangle sampling: finer than the fluid spacing 2r, so
   // that the boundary density has no holes a particle could slip through between samples.
-  boundaries_.push_back(std::make_unique<BoundaryObject>(name, mesh, 1.5f * radius_, kernel_));
+  boundaries_.push_back(
+      std::make_unique<BoundaryObject>(name, mesh, 1.5f * radius_, kernel_, particles));
   // Placed now, not at the next step: boundaryPositions() of a solver that has not stepped
   // yet (the t = 0 boundary frame a driver writes) must hold them. Their grid waits for
   // the step.
@@ -176,6 +181,107 @@ void Solver::findNeighbors() {
   boundaryGrid_.query(x, support_, fb_, /*excludeSelf=*/false, &fbGradScale_);
 }
 
+void Solver::findWalls() {
+  const std::size_t n = fluid_.size();
+  wallOffsets_.assign(n + 1, 0);
+  walls_.clear();
+  if (!wallIntegrals_ || n == 0 || boundaries_.empty()) return;
+  const WallIntegrals& wi = *wallIntegrals_;
+  // The solid begins `offset` in front of the mesh (SolverSettings::boundary_model), and
+  // a wall acts on particles closer than h to it.
+  const float offset = float(settings_.boundary_rest_distance_factor - 1.0) * radius_;
+  const float reach = support_ + offset;
+  struct Object {
+    const BoundaryObject* b;
+    Affine3f objectFromWorld;
+    Aabb box;  // the mesh's bounds grown by reach, object frame
+  };
+  std::vector<Object> objects;
+  for (const auto& b : boundaries_) {
+    Aabb box = b->bounds();
+    box.min().array() -= reach;
+    box.max().array() += reach;
+    objects.push_back({b.get(), b->worldFromObject().inverse(Eigen::Isometry), box});
+  }
+  // Blocks of particles fill their own buffers, concatenated in order: the contacts do
+  // not depend on the thread count.
+  constexpr std::size_t kBlock = 2048;
+  const std::size_t blocks = (n + kBlock - 1) / kBlock;
+  std::vector<std::vector<WallContact>> perBlock(blocks);
+  const auto x = fluid_.positions();
+  tbb::parallel_for(Range(0, blocks, 1), [&](const Range& r) {
+    std::vector<SurfacePoint> hits;
+    struct Plane {
+      WallContact contact;
+      Vec3f faceNormal;  // world
+      float share;       // the plane's own density integral
+    };
+    std::vector<Plane> planes;
+    for (std::size_t blk = r.begin(); blk != r.end(); ++blk) {
+      std::vector<WallContact>& out = perBlock[blk];
+      for (std::size_t i = blk * kBlock; i < std::min(n, (blk + 1) * kBlock); ++i) {
+        // The walls' planes in reach. Triangles join the plane of a nearer one whose
+        // face normal or closest-point direction is within 35 degrees of theirs: a
+        // tessellated flat or gently curved wall is one plane, and so is a convex edge
+        // (its two faces share the closest point); a concave corner is two or three.
+        planes.clear();
+        for (std::size_t o = 0; o < objects.size(); ++o) {
+          const Object& obj = objects[o];
+          const Vec3f local = obj.objectFromWorld * x[i];
+          if (!obj.box.contains(local)) continue;
+          obj.b->surface().within(local, reach, hits);
+          const Affine3f& wfo = obj.b->worldFromObject();
+          for (const SurfacePoint& q : hits) {
+            // The distance field's gradient; on the surface itself, the face normal.
+            const Vec3f dir =
+                wfo.linear() *
+                (q.distance > 1e-6f * radius_ ? Vec3f((local - q.point) / q.distance) : q.normal);
+            const Vec3f face = wfo.linear() * q.normal;
+            constexpr float kSameDirection = 0.819f;  // cos 35 degrees
+            bool joined = false;
+            for (const Plane& p : planes)
+              joined = joined || p.faceNormal.dot(face) > kSameDirection ||
+                       p.contact.normal.dot(dir) > kSameDirection;
+            if (joined) continue;
+            Plane p;
+            p.faceNormal = face;
+            WallContact& w = p.contact;
+            w.normal = dir;
+            w.velocity = obj.b->velocityAt(wfo * q.point);
+            w.distance = q.distance - offset;
+            w.object = std::uint32_t(o);
+            w.triangle = q.triangle;
+            p.share = wi.density(w.distance);
+            planes.push_back(p);
+          }
+        }
+        // The planes' half-spaces together: 1 - prod_k (1 - D_k), exact for orthogonal
+        // walls under a separable kernel and close to it for the others. Each contact
+        // carries its part of the total (the density in sequence, the derivatives with
+        // the other planes' complements), so that sums over contacts give the total.
+        float before = 1.f;  // prod_{j<k} (1 - D_j)
+        for (std::size_t k = 0; k < planes.size(); ++k) {
+          float others = 1.f;  // prod_{j != k} (1 - D_j)
+          for (std::size_t j = 0; j < planes.size(); ++j)
+            if (j != k) others *= 1.f - planes[j].share;
+          WallContact w = planes[k].contact;
+          w.density = before * planes[k].share;
+          w.gradient = -others * wi.densitySlope(w.distance) * w.normal;
+          w.neighbors = others * wi.neighbourCount(w.distance);
+          w.frictionNormal = others * wi.frictionNormal(w.distance);
+          w.frictionTangential = others * wi.frictionTangential(w.distance);
+          before *= 1.f - planes[k].share;
+          out.push_back(w);
+          ++wallOffsets_[i + 1];
+        }
+      }
+    }
+  });
+  for (std::size_t i = 0; i < n; ++i) wallOffsets_[i + 1] += wallOffsets_[i];
+  walls_.reserve(wallOffsets_[n]);
+  for (const auto& b : perBlock) walls_.insert(walls_.end(), b.begin(), b.end());
+}
+
 void Solver::computeDensities() {
   const std::size_t n = fluid_.size();
   ratio_.resize(n);
@@ -214,6 +320,7 @@ void Solver::computeDensities() {
         const std::uint32_t b = fb_.offsets[i], e = fb_.offsets[i + 1];
         s += densitySum(std::span(fbGradScale_).subspan(b, e - b), fb_.of(i), bvol_);
       }
+      for (std::uint32_t k = wallOffsets_[i]; k < wallOffsets_[i + 1]; ++k) s += walls_[k].density;
       ratio_[i] = s;
       rho[i] = s * rho0;
     }
@@ -234,6 +341,8 @@ StepContext Solver::context() {
   c.boundary = {&fb_, fbGradScale_, bx_};
   c.boundaryVolumes = bvol_;
   c.boundaryVelocities = bv_;
+  c.wallOffsets = wallOffsets_;
+  c.walls = walls_;
   c.stats = &stats_;
   return c;
 }
@@ -282,6 +391,15 @@ double Solver::chooseTimeStep(double limit, double remaining) {
       });
   float boundarySpeed2 = 0.f;
   for (const Vec3f& bv : bv_) boundarySpeed2 = std::max(boundarySpeed2, bv.squaredNorm());
+  if (wallIntegrals_) {
+    // Meshes without particles: the fastest vertex of each moving one.
+    for (const auto& b : boundaries_) {
+      if (!b->isMoving()) continue;
+      for (const Vec3f& p : b->mesh().vertices)
+        boundarySpeed2 =
+            std::max(boundarySpeed2, b->velocityAt(b->worldFromObject() * p).squaredNorm());
+    }
+  }
   const double vmax = std::sqrt(double(std::max(best.speed2, boundarySpeed2)));
   stats_.maxSpeedMetresPerSecond = vmax;
   double dt = settings_.max_time_step_seconds;
@@ -378,6 +496,7 @@ double Solver::stepLimited(double limit, double remaining) {
   }
   updateBoundaryParticles();
   findNeighbors();
+  findWalls();
   computeDensities();
   if (steps_ == 0) lastDt_ = initialTimeStep();
   StepContext ctx = context();
@@ -453,6 +572,8 @@ Solver::MemoryUsage Solver::memoryUsage() const {
                     (bvol_.capacity() + bObject_.capacity() + bTriangle_.capacity()) * 4 +
                     boundaryGrid_.memoryBytes();
   for (const auto& b : boundaries_) m.boundaryBytes += b->size() * (sizeof(Vec3f) + sizeof(float));
+  m.boundaryBytes +=
+      wallOffsets_.capacity() * sizeof(std::uint32_t) + walls_.capacity() * sizeof(WallContact);
   m.neighborBytes = ff_.memoryBytes() + fb_.memoryBytes() +
                     (ffGradScale_.capacity() + fbGradScale_.capacity()) * sizeof(float);
   return m;

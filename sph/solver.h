@@ -18,6 +18,7 @@
 #include "il/sph/pressure_solver.h"
 #include "il/sph/solver_settings.h"
 #include "il/sph/step_context.h"
+#include "il/sph/wall_integrals.h"
 
 namespace il::sph {
 
@@ -107,7 +108,8 @@ class Solver {
                             const Vec3f& angularVelocityRadiansPerSecond);
   std::size_t boundaryCount() const { return boundaries_.size(); }
   const BoundaryObject& boundary(std::size_t index) const { return *boundaries_.at(index); }
-  /// World positions of all boundary particles (objects in the order added), from the moment
+  /// World positions of all boundary particles (objects in the order added; none under the
+  /// distance boundary model), from the moment
   /// a boundary is added: at the pose of the last setBoundaryTransform or, after a step, at
   /// the pose that step started from.
   std::span<const Vec3f> boundaryPositions() const { return bx_; }
@@ -144,6 +146,9 @@ class Solver {
   const StepStats& lastStats() const { return stats_; }
   /// Fluid-fluid neighbour lists of the last step (for hooks and analysis).
   const NeighborLists& fluidNeighbors() const { return ff_; }
+  /// Distance-model walls of each fluid particle at the last step's start (StepContext).
+  std::span<const std::uint32_t> wallOffsets() const { return wallOffsets_; }
+  std::span<const WallContact> walls() const { return walls_; }
   const PressureSolver& pressureSolver() const { return *pressure_; }
 
   struct MemoryUsage {
@@ -163,17 +168,24 @@ class Solver {
   /// for the next step.
   void placeBoundaryParticles();
   void findNeighbors();
+  /// The distance-model walls within reach of every fluid particle (wallOffsets_, walls_).
+  void findWalls();
   void computeDensities();
   StepContext context();
   double chooseTimeStep(double limit, double remaining);
   double initialTimeStep() const;
   void capPressureVelocityChange(std::span<const Vec3f> before, double dt);
   void correctBoundaryPenetration();
-  /// Particles without boundary neighbours at the step's start that moved far enough to
-  /// reach a wall (ascending indices), with boundary neighbours looked up along their path.
+  /// A mesh triangle the leak guard tests a particle against.
+  struct GuardCandidate {
+    std::uint32_t object, triangle;
+  };
+  /// Particles without boundary neighbours or walls at the step's start that moved far
+  /// enough to reach a wall (ascending indices), with the triangles found along their path.
   struct FarMovers {
     std::vector<std::uint32_t> particles;
-    NeighborLists boundaryNeighbors;  // row f belongs to particles[f]
+    std::vector<std::uint32_t> offsets;  // row f (particles[f]) is [offsets[f], offsets[f+1])
+    std::vector<GuardCandidate> candidates;
   };
   FarMovers findFarMovers(float minDistanceMetres) const;
   void advanceKinematicBoundaries(double dt);
@@ -197,10 +209,13 @@ class Solver {
   std::vector<std::unique_ptr<BoundaryObject>> boundaries_;
   std::vector<Vec3f> bx_, bv_;
   std::vector<float> bvol_;
-  std::vector<std::uint32_t> bObject_;    // owning object of each boundary particle
-  std::vector<std::uint32_t> bTriangle_;  // its closest triangle in that object's mesh
-  bool boundaryPlaced_ = true;            // bx_, bv_ match the boundaries' poses
-  bool boundaryDirty_ = true;             // boundaryGrid_ does not match bx_
+  std::vector<std::uint32_t> bObject_;            // owning object of each boundary particle
+  std::vector<std::uint32_t> bTriangle_;          // its closest triangle in that object's mesh
+  std::unique_ptr<WallIntegrals> wallIntegrals_;  // set under the distance boundary model
+  std::vector<std::uint32_t> wallOffsets_;
+  std::vector<WallContact> walls_;
+  bool boundaryPlaced_ = true;  // bx_, bv_ match the boundaries' poses
+  bool boundaryDirty_ = true;   // boundaryGrid_ does not match bx_
 
   double time_ = 0, lastDt_ = 0;
   /// addParticle checks the memory budget when the fluid reaches this size.

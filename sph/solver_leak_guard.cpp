@@ -38,11 +38,13 @@ float segmentCrossesTriangle(const Vec3f& p, const Vec3f& q, const Vec3f& a, con
 Solver::FarMovers Solver::findFarMovers(float minDistance) const {
   // Boundary samples are 1.5 r apart, so every surface point has one within about 2 r
   // (conservative). A particle without boundary neighbours at the step's start was then at
-  // least h - 2 r from every surface; the guard can concern it only if it moved more than
-  // that minus the minimum distance. Such moves are rare (a pressure kick, a user force):
-  // their boundary neighbours are looked up at points along the path spaced 2 (h - 2 r)
-  // apart, ending at the new position, so that every surface point within the minimum
-  // distance of the path, or crossed by it, has a sample within h of a lookup point.
+  // least h - 2 r from every surface (and without walls, at least h from every mesh of the
+  // distance model); the guard can concern it only if it moved more than that minus the
+  // minimum distance. Such moves are rare (a pressure kick, a user force): the triangles
+  // near their path are looked up at points along it spaced 2 (h - 2 r) apart, ending at
+  // the new position, so that every surface point within the minimum distance of the
+  // path, or crossed by it, has a sample within h of a lookup point (particle
+  // boundaries), or is near a lookup point's closest triangle (distance model).
   FarMovers far;
   const auto x = fluid_.positions();
   // With support_factor 2 (the smallest allowed) cover is 0: every move counts.
@@ -55,7 +57,7 @@ Solver::FarMovers Solver::findFarMovers(float minDistance) const {
   std::vector<Vec3f> lookups;
   std::vector<std::uint32_t> lookupCount;
   for (std::size_t i = 0; i < x.size(); ++i) {
-    if (fb_.count(i) != 0) continue;
+    if (fb_.count(i) != 0 || wallOffsets_[i + 1] != wallOffsets_[i]) continue;
     const Vec3f path = x[i] - xOld_[i];
     const float length = path.norm();
     if (!(length > threshold)) continue;
@@ -64,20 +66,26 @@ Solver::FarMovers Solver::findFarMovers(float minDistance) const {
     far.particles.push_back(std::uint32_t(i));
     lookupCount.push_back(std::uint32_t(m));
   }
+  far.offsets.assign(far.particles.size() + 1, 0);
   if (far.particles.empty()) return far;
   NeighborLists perLookup;
   boundaryGrid_.query(lookups, support_, perLookup, /*excludeSelf=*/false);
-  // One row per far particle: the concatenated rows of its lookups (duplicates are
-  // harmless, the guard dedupes objects and triangles).
-  far.boundaryNeighbors.offsets.assign(far.particles.size() + 1, 0);
+  // One row per far particle: the candidates of all its lookups (duplicates are harmless,
+  // the guard dedupes them).
   std::size_t row = 0;
   for (std::size_t f = 0; f < far.particles.size(); ++f) {
     for (std::uint32_t k = 0; k < lookupCount[f]; ++k, ++row) {
-      const auto nb = perLookup.of(row);
-      far.boundaryNeighbors.indices.insert(far.boundaryNeighbors.indices.end(), nb.begin(),
-                                           nb.end());
+      for (std::uint32_t b : perLookup.of(row))
+        far.candidates.push_back({bObject_[b], bTriangle_[b]});
+      if (!wallIntegrals_) continue;
+      for (std::size_t o = 0; o < boundaries_.size(); ++o) {
+        const BoundaryObject& obj = *boundaries_[o];
+        const Vec3f local = obj.worldFromObject().inverse(Eigen::Isometry) * lookups[row];
+        if (const auto q = obj.surface().closestWithin(local, support_))
+          far.candidates.push_back({std::uint32_t(o), q->triangle});
+      }
     }
-    far.boundaryNeighbors.offsets[f + 1] = std::uint32_t(far.boundaryNeighbors.indices.size());
+    far.offsets[f + 1] = std::uint32_t(far.candidates.size());
   }
   return far;
 }
@@ -102,29 +110,20 @@ void Solver::correctBoundaryPenetration() {
       [&](const Range& r, std::size_t count) {
         constexpr int kMaxObjects = 8, kMaxTriangles = 64;
         for (std::size_t i = r.begin(); i != r.end(); ++i) {
-          // Boundary neighbours at the step's start, or those looked up along the path.
-          std::span<const std::uint32_t> candidates = fb_.of(i);
-          if (candidates.empty()) {
-            const auto it =
-                std::lower_bound(far.particles.begin(), far.particles.end(), std::uint32_t(i));
-            if (it == far.particles.end() || *it != i) continue;  // far from every wall
-            candidates = far.boundaryNeighbors.of(std::size_t(it - far.particles.begin()));
-          }
-          // The objects and triangles this particle's boundary neighbours stand for.
+          // The objects and triangles of this particle's boundary neighbours and walls at
+          // the step's start, or those looked up along its path.
           std::uint32_t objs[kMaxObjects];
           Affine3f objectFromWorld[kMaxObjects];
           std::uint32_t triObj[kMaxTriangles], tris[kMaxTriangles];
           int nObj = 0, nTri = 0;
-          for (std::uint32_t b : candidates) {
-            const std::uint32_t o = bObject_[b];
+          const auto add = [&](std::uint32_t o, std::uint32_t t) {
             int oi = int(std::find(objs, objs + nObj, o) - objs);
             if (oi == nObj) {
-              if (nObj == kMaxObjects) continue;
+              if (nObj == kMaxObjects) return;
               objs[nObj] = o;
               objectFromWorld[nObj] = boundaries_[o]->worldFromObject().inverse(Eigen::Isometry);
               ++nObj;
             }
-            const std::uint32_t t = bTriangle_[b];
             bool seen = false;
             for (int k = 0; k < nTri && !seen; ++k)
               seen = tris[k] == t && triObj[k] == std::uint32_t(oi);
@@ -132,6 +131,25 @@ void Solver::correctBoundaryPenetration() {
               triObj[nTri] = std::uint32_t(oi);
               tris[nTri++] = t;
             }
+          };
+          for (std::uint32_t b : fb_.of(i)) add(bObject_[b], bTriangle_[b]);
+          for (std::uint32_t k = wallOffsets_[i]; k < wallOffsets_[i + 1]; ++k) {
+            // A wall's closest triangle at the start, and at the end (a particle that slid
+            // along a tessellated wall may cross the next triangle).
+            const WallContact& w = walls_[k];
+            add(w.object, w.triangle);
+            const BoundaryObject& obj = *boundaries_[w.object];
+            if (const auto q = obj.surface().closestWithin(
+                    obj.worldFromObject().inverse(Eigen::Isometry) * x[i], support_))
+              add(w.object, q->triangle);
+          }
+          if (nTri == 0) {
+            const auto it =
+                std::lower_bound(far.particles.begin(), far.particles.end(), std::uint32_t(i));
+            if (it == far.particles.end() || *it != i) continue;  // far from every wall
+            const std::size_t f = std::size_t(it - far.particles.begin());
+            for (std::uint32_t k = far.offsets[f]; k < far.offsets[f + 1]; ++k)
+              add(far.candidates[k].object, far.candidates[k].triangle);
           }
           bool moved = false;
           // A correction can put a particle near another wall (corners): a few passes.

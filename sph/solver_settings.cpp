@@ -72,6 +72,8 @@ void SolverSettings::validate(const std::string& path,
   positive(max_time_step_seconds, "max_time_step_seconds");
   require(max_time_step_seconds >= min_time_step_seconds, path, "max_time_step_seconds",
           max_time_step_seconds, "must be >= min_time_step_seconds");
+  require(boundary_model == "particles" || boundary_model == "distance", path, "boundary_model",
+          boundary_model, "must be \"particles\" or \"distance\"");
   require(sort_interval >= 1, path, "sort_interval", sort_interval, "must be >= 1");
   require(std::isfinite(boundary_min_distance_factor) && boundary_min_distance_factor >= 0 &&
               boundary_min_distance_factor <= 2,

@@ -74,6 +74,18 @@ struct SolverSettings {
   /// Morton-sort the particles every this many steps (>= 1).
   int sort_interval = 16;
 
+  /// How boundary meshes act on the fluid:
+  /// - "particles" (default): Akinci et al. 2012 boundary particles sampled on the mesh at
+  ///   1.5 r. Exact for any shape the sampling resolves, including thin shells and sharp
+  ///   corners; costs ~117 B per boundary particle and a fluid-boundary neighbour search.
+  /// - "distance": no boundary particles; each fluid particle within reach of a mesh takes
+  ///   the kernel integrals of the half-space beyond the mesh's closest point
+  ///   (sph/wall_integrals.h), from one closest-point query per mesh and step. No memory
+  ///   per wall area; flat walls exact, concave corners under-counted.
+  /// In both the first fluid layer rests at boundary_rest_distance_factor r from the mesh:
+  /// the distance model's solid begins (boundary_rest_distance_factor - 1) r in front of
+  /// the mesh, so that scenes fill and hold the same water under either.
+  std::string boundary_model = "particles";
   /// Last-resort position correction against the boundary meshes (see Solver).
   bool boundary_correction = true;
   /// Minimum distance of fluid particles to a boundary surface, in particle radii: the

@@ -2,6 +2,7 @@
 /// @file
 /// @brief What the solver hands its pluggable parts (pressure solvers, forces) each step.
 
+#include <cstdint>
 #include <span>
 
 #include "il/core/types.h"
@@ -35,6 +36,23 @@ struct PairData {
   }
 };
 
+/// @brief One boundary mesh within reach of a fluid particle under the distance boundary
+/// model (SolverSettings::boundary_model "distance"): the wall's terms, each the integral
+/// over the half-space beyond the mesh's closest point (sph/wall_integrals.h) of what a sum
+/// over Akinci boundary particles would take. Computed at the step's start.
+struct WallContact {
+  Vec3f normal = Vec3f::Zero();    ///< unit, from the wall towards the particle
+  Vec3f velocity = Vec3f::Zero();  ///< the wall's velocity at its closest point, m/s
+  Vec3f gradient = Vec3f::Zero();  ///< integral of gradW (1/m): the Sigma_b V_b gradW_ib
+  float distance = 0;              ///< signed distance s to the solid's plane (m), > 0 outside it
+  float density = 0;               ///< integral of W: the Sigma_b V_b W_ib (density ratio)
+  float neighbors = 0;             ///< lattice sites of the solid inside the support
+  float frictionNormal = 0;        ///< viscosity integrals (1/m^3), WallIntegrals::frictionNormal
+  float frictionTangential = 0;
+  std::uint32_t object = 0;    ///< boundary index
+  std::uint32_t triangle = 0;  ///< the mesh triangle holding the closest point
+};
+
 /// @brief Convergence report of the last step (pressure solvers fill their part).
 struct StepStats {
   std::uint64_t step = 0;             ///< number of the step (0-based)
@@ -64,9 +82,18 @@ struct StepContext {
   PairData boundary;           ///< fluid-boundary pairs (indices into boundary arrays)
   std::span<const float> boundaryVolumes;
   std::span<const Vec3f> boundaryVelocities;
+  /// Distance-model walls: those of particle i are walls[wallOffsets[i], wallOffsets[i+1]).
+  /// Every boundary term of a solver or force is the sum over `boundary` pairs (particle
+  /// boundaries) plus the sum over these (a scene may use either model).
+  std::span<const std::uint32_t> wallOffsets;
+  std::span<const WallContact> walls;
   StepStats* stats = nullptr;
 
   std::size_t size() const { return positions.size(); }
+  std::span<const WallContact> wallsOf(std::size_t i) const {
+    if (wallOffsets.empty()) return {};  // a context without walls (hand-made in tests)
+    return walls.subspan(wallOffsets[i], wallOffsets[i + 1] - wallOffsets[i]);
+  }
 };
 
 }  // namespace il::sph

@@ -186,6 +186,55 @@ TEST(SurfaceQuery, MeshFarFromTheOriginMatchesBruteForce) {
   }
 }
 
+// closestWithin is closest() cut at a radius, and within() lists every triangle the
+// brute-force reference finds inside it, with the same points.
+TEST(SurfaceQuery, RangeQueriesMatchBruteForce) {
+  const TriangleMesh soup = randomSoup(1500, 61);
+  const SurfaceQuery query(soup);
+  Rng rng(62);
+  std::vector<SurfacePoint> hits;
+  std::size_t listed = 0, found = 0;
+  for (int i = 0; i < 1000; ++i) {
+    const Vec3f q = randomPoint(rng, -0.5f, 1.5f);
+    const float radius = 0.05f + 0.002f * float(i % 50);
+    const SurfacePoint nearest = query.closest(q);
+    const auto cut = query.closestWithin(q, radius);
+    ASSERT_EQ(cut.has_value(), nearest.distance <= radius) << i;
+    if (cut) {
+      ++found;
+      ASSERT_EQ(cut->triangle, nearest.triangle);
+      ASSERT_EQ(cut->point, nearest.point);
+    }
+    query.within(q, radius, hits);
+    std::vector<std::uint32_t> expected;
+    for (std::uint32_t t = 0; t < soup.triangleCount(); ++t) {
+      if (!(soup.triangleArea(t) > 0.f)) continue;
+      const auto& tri = soup.triangles[t];
+      const Vec3f p = closestPointOnTriangle(q, soup.vertices[tri[0]], soup.vertices[tri[1]],
+                                             soup.vertices[tri[2]]);
+      // Away from the radius by more than float rounding: the exact routine decides there.
+      const float d = (q - p).norm();
+      if (std::abs(d - radius) < 1e-5f) {
+        expected.clear();
+        break;
+      }
+      if (d <= radius) expected.push_back(t);
+    }
+    if (expected.empty()) continue;
+    ASSERT_EQ(hits.size(), expected.size()) << i;
+    for (std::size_t k = 1; k < hits.size(); ++k) ASSERT_LE(hits[k - 1].distance, hits[k].distance);
+    std::vector<std::uint32_t> got;
+    for (const SurfacePoint& h : hits) got.push_back(h.triangle);
+    std::sort(got.begin(), got.end());
+    ASSERT_EQ(got, expected) << i;
+    ASSERT_EQ(hits.front().triangle, nearest.triangle);
+    listed += hits.size();
+  }
+  EXPECT_GT(found, 100u);  // the radii reach the surface often enough to mean something
+  EXPECT_GT(listed, 1000u);
+  EXPECT_FALSE(query.closestWithin(Vec3f(50, 50, 50), 1.f).has_value());
+}
+
 TEST(SurfaceQuery, PointsOnTheSurface) {
   const TriangleMesh soup = randomSoup(2000, 21);
   const SurfaceQuery query(soup);

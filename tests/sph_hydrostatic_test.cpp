@@ -111,11 +111,12 @@ PressureFit fitPressure(const Solver& solver, float w, double H) {
 // pressure of one step is a Lagrange multiplier of an iterative solve stopped at a
 // tolerance and fluctuates from step to step; the time-averaged field is what pushes on
 // the fluid and the walls).
-HydrostaticResult settleTank(const std::string& method, double settleSeconds,
-                             double measureSeconds) {
+HydrostaticResult settleTank(const std::string& method, double settleSeconds, double measureSeconds,
+                             const std::string& boundaryModel = "particles") {
   SolverSettings s;
   s.particle_radius = 0.01;
   s.pressure_solver = method;
+  s.boundary_model = boundaryModel;
   Solver solver(s);
   const auto drag = std::make_shared<SettlingDrag>(0.05);
   solver.addForce(drag);
@@ -166,11 +167,12 @@ HydrostaticResult settleTank(const std::string& method, double settleSeconds,
   r.fittedHeight = sumHeight / double(std::max<std::size_t>(fits, 1));
   const PressureFit last = fitPressure(solver, w, H);
   std::printf(
-      "[%s] H = %.4f m, fit over %zu steps: slope error %.4f, H_fit %.4f m (last step alone: "
+      "[%s, %s boundary] H = %.4f m, fit over %zu steps: slope error %.4f, H_fit %.4f m (last step "
+      "alone: "
       "slope error %.4f); interior %zu: mean |p - rho g (H - z)| / ref = %.4f, max %.4f; "
       "mean speed %.5f m/s, max %.5f m/s (free phase max %.5f); escaped %zu; free phase: max "
       "density error %.4f %%, max iterations %d\n",
-      method.c_str(), H, fits, r.slopeError, r.fittedHeight,
+      method.c_str(), boundaryModel.c_str(), H, fits, r.slopeError, r.fittedHeight,
       std::abs(-last.slope - rho0 * g) / (rho0 * g), r.interior, r.meanRelativePressureError,
       r.maxRelativePressureError, r.meanSpeed, r.maxSpeed, r.maxSpeedDuringMeasurement, r.escaped,
       r.maxDensityErrorPercent, r.maxIterations);
@@ -193,6 +195,23 @@ TEST(HydrostaticTank, DfsphPressureFollowsRhoGDepth) {
   EXPECT_LT(r.maxSpeed, 0.08);
   EXPECT_EQ(r.escaped, 0u);
   // The density solve reaches its 0.05 % tolerance every step.
+  EXPECT_LE(r.maxDensityErrorPercent, 0.05);
+}
+
+// The distance boundary model (sph/wall_integrals.h) holds the same tank: its walls are
+// flat and its edges and corners concave, where it combines the walls' half-spaces.
+// Measured: slope 5.3 % off, H_fit 0.2734 vs 0.2742 m, mean speed 0.022 m/s, max 0.088 m/s
+// (0.21 during the free second), no escape, no particle corrected by the leak guard. Its
+// residual motion is a little above the particle boundary's (0.017 / 0.073 m/s): bounds
+// at 2 % and 7.5 % of sqrt(g H).
+TEST(HydrostaticTank, DistanceBoundaryHoldsTheSameColumn) {
+  const HydrostaticResult r = settleTank("dfsph", 2.0, 1.0, "distance");
+  EXPECT_GT(r.interior, 200u);
+  EXPECT_LT(r.slopeError, 0.065);
+  EXPECT_NEAR(r.fittedHeight, r.surfaceHeight, 0.02);
+  EXPECT_LT(r.meanSpeed, 0.032);
+  EXPECT_LT(r.maxSpeed, 0.12);
+  EXPECT_EQ(r.escaped, 0u);
   EXPECT_LE(r.maxDensityErrorPercent, 0.05);
 }
 

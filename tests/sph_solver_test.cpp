@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <utility>
 
 #include "il/core/error.h"
 #include "il/sph/particle_vtk.h"
@@ -154,8 +155,10 @@ TEST(SolverSettings, ParticleVolumeFactorScalesTheMassPerParticle) {
 
 // NoPressure isolates the leak guard from the pressure coupling (Akinci walls alone
 // already stop a single particle at these speeds).
-double lowestHeight(bool correction, const std::string& method) {
+double lowestHeight(bool correction, const std::string& method,
+                    const std::string& model = "particles") {
   SolverSettings s = smallSettings();
+  s.boundary_model = model;
   s.gravity = Vec3d::Zero();
   s.boundary_correction = correction;
   s.pressure_solver = method;
@@ -182,6 +185,10 @@ TEST(Solver, LeakGuardKeepsFastParticleOutOfTheWall) {
   // particle at ~Mach 1 reaches the wall plane, where the boundary density gradient
   // vanishes, and passes: the case the guard exists for.
   EXPECT_GT(lowestHeight(false, "dfsph"), 0.0);
+  // The same with the distance boundary model.
+  EXPECT_LT(lowestHeight(false, "none", "distance"), 0.0);
+  for (const std::string method : {"none", "dfsph", "wcsph"})
+    EXPECT_GE(lowestHeight(true, method, "distance"), 0.5 * 0.01 * 0.999) << method;
 }
 
 // A pressure solver that kicks every particle down by `drop` metres over the step: a
@@ -202,10 +209,13 @@ class DownwardKick final : public PressureSolver {
   float drop_;
 };
 
-// Height after one step of a particle 5 r above a floor (its nearest boundary sample is
-// 5 r > h = 4 r away, so it has no boundary neighbours) kicked down by `drop`.
-double heightAfterKick(bool correction, float drop) {
+// Height after one step of a particle `start` above a floor kicked down by `drop`. At 5 r
+// its nearest boundary sample is 5 r > h = 4 r away, so it has no boundary neighbours;
+// under the distance model a wall acts within h + 1.25 r, so it starts at 6.5 r there.
+double heightAfterKick(bool correction, float start, float drop,
+                       const std::string& model = "particles") {
   SolverSettings s = smallSettings();
+  s.boundary_model = model;
   s.gravity = Vec3d::Zero();
   s.boundary_correction = correction;
   s.pressure_solver = "kick";
@@ -218,20 +228,25 @@ double heightAfterKick(bool correction, float drop) {
   plane.vertices = {Vec3f(-1, -1, 0), Vec3f(1, -1, 0), Vec3f(-1, 1, 0), Vec3f(1, 1, 0)};
   plane.triangles = {{0, 1, 2}, {1, 3, 2}};
   solver.addBoundary(plane, "floor");
-  solver.addParticle(Vec3f(0.003f, 0.001f, 0.05f), Vec3f::Zero());
+  solver.addParticle(Vec3f(0.003f, 0.001f, start), Vec3f::Zero());
   solver.step();
+  EXPECT_EQ(solver.wallOffsets().back(), 0u) << "the particle started near the wall";
   return solver.positions()[0].z();
 }
 
 TEST(Solver, LeakGuardCatchesParticlesThatStartedFarFromTheWall) {
   const float r = 0.01f;
-  // 6 r (a path sampled once), 14 r (several lookups along the path): both end below.
-  for (const float drop : {6 * r, 14 * r}) {
-    EXPECT_LT(heightAfterKick(false, drop), 0.0) << "the test would not detect a leak";
-    EXPECT_GE(heightAfterKick(true, drop), 0.5 * r * 0.999) << drop;
+  for (const auto& [model, start] : {std::pair{"particles", 5 * r}, {"distance", 6.5f * r}}) {
+    // 1 r below the floor (a path sampled once), 9 r below (several lookups along the
+    // path).
+    for (const float drop : {start + r, start + 9 * r}) {
+      EXPECT_LT(heightAfterKick(false, start, drop, model), 0.0)
+          << model << ": the test would not detect a leak";
+      EXPECT_GE(heightAfterKick(true, start, drop, model), 0.5 * r * 0.999) << model << drop;
+    }
+    // A kick that stops short of the minimum distance is left alone.
+    EXPECT_NEAR(heightAfterKick(true, start, 2 * r, model), start - 2 * r, 1e-6) << model;
   }
-  // A kick that stops short of the minimum distance is left alone.
-  EXPECT_NEAR(heightAfterKick(true, 3 * r), 0.05 - 3 * r, 1e-6);
 }
 
 TEST(Solver, KinematicBoundaryMovesWithItsVelocity) {

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <string>
 
 #include "il/core/mesh.h"
 #include "il/scenes/procedural.h"
@@ -89,9 +90,13 @@ void addSpeeds(const Solver& solver, LeakCounts& c) {
   }
 }
 
-TEST(CupLeak, NozzlePourIntoTheCupStaysInside) {
+// Both boundary models (SolverSettings::boundary_model) must hold the fluid.
+class CupLeak : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(CupLeak, NozzlePourIntoTheCupStaysInside) {
   SolverSettings s;
   s.particle_radius = 0.01;
+  s.boundary_model = GetParam();
   Solver solver(s);
   // The builtin cup: 0.15 m outer radius, 0.25 m tall, 0.02 m (2r) walls and bottom.
   const float outer = 0.15f, height = 0.25f, thickness = 0.02f, inner = outer - thickness;
@@ -119,7 +124,7 @@ TEST(CupLeak, NozzlePourIntoTheCupStaysInside) {
     if (!(rxy < inner && x.z() > thickness)) ++c.outsideCavity;
   }
   addSpeeds(solver, c);
-  printLeaks("nozzle into makeCup", c);
+  printLeaks((std::string("nozzle into makeCup, ") + GetParam()).c_str(), c);
   expectInsideAndSettled(c);
 }
 
@@ -136,9 +141,10 @@ TriangleMesh makeSoupCup(float innerWidth, float height, float thickness) {
   return m;
 }
 
-TEST(CupLeak, BlockDroppedIntoATriangleSoupCupStaysInside) {
+TEST_P(CupLeak, BlockDroppedIntoATriangleSoupCupStaysInside) {
   SolverSettings s;
   s.particle_radius = 0.01;
+  s.boundary_model = GetParam();
   Solver solver(s);
   const float innerWidth = 0.24f, height = 0.3f, t = 0.02f, w = innerWidth + 2 * t;
   solver.addBoundary(makeSoupCup(innerWidth, height, t), "soup cup");
@@ -158,9 +164,11 @@ TEST(CupLeak, BlockDroppedIntoATriangleSoupCupStaysInside) {
       ++c.inWall;
   }
   addSpeeds(solver, c);
-  printLeaks("block into soup cup", c);
+  printLeaks((std::string("block into soup cup, ") + GetParam()).c_str(), c);
   expectInsideAndSettled(c);
 }
+
+INSTANTIATE_TEST_SUITE_P(BoundaryModels, CupLeak, ::testing::Values("particles", "distance"));
 
 }  // namespace
 }  // namespace il::sph

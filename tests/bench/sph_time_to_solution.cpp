@@ -98,6 +98,8 @@ int main(int argc, char** argv) {
   app.add_option("--volume-factor", s.particle_volume_factor,
                  "particle volume / lattice volume (SPlisHSPlasH: 0.8)")
       ->capture_default_str();
+  app.add_option("--boundary-model", s.boundary_model, "particles (Akinci) or distance")
+      ->capture_default_str();
   app.add_flag("--trace", trace, "print every step's dt and fastest particle to stderr");
   CLI11_PARSE(app, argc, argv);
   const tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
@@ -139,6 +141,7 @@ int main(int argc, char** argv) {
                           {"viscosity_model", s.viscosity_model},
                           {"viscosity", s.viscosity},
                           {"particle_volume_factor", s.particle_volume_factor},
+                          {"boundary_model", s.boundary_model},
                           {"fluid_particles", solver.particleCount()},
                           {"boundary_particles", solver.boundaryPositions().size()},
                           {"steps", steps},
