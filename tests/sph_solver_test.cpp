@@ -45,6 +45,14 @@ TEST(SolverSettings, ValidateNamesTheJsonPath) {
     EXPECT_NE(std::string(e.what()).find("/sph/particle_radius"), std::string::npos) << e.what();
   }
   s = SolverSettings{};
+  s.boundary_model = "sdf";
+  try {
+    s.validate("/sph");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/sph/boundary_model"), std::string::npos) << e.what();
+  }
+  s = SolverSettings{};
   s.max_iterations = 1;  // below min_iterations: reported, not clamped
   EXPECT_THROW(s.validate(), ConfigError);
   EXPECT_THROW(Solver{s}, ConfigError);
