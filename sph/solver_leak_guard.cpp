@@ -70,6 +70,11 @@ Solver::FarMovers Solver::findFarMovers(float minDistance) const {
   if (far.particles.empty()) return far;
   NeighborLists perLookup;
   boundaryGrid_.query(lookups, support_, perLookup, /*excludeSelf=*/false);
+  // Distance-model meshes: each one's object-from-world transform, for its lookups.
+  std::vector<Affine3f> wallFrames;
+  if (wallIntegrals_)
+    for (const auto& b : boundaries_)
+      wallFrames.push_back(b->worldFromObject().inverse(Eigen::Isometry));
   // One row per far particle: the candidates of all its lookups (duplicates are harmless,
   // the guard dedupes them).
   std::size_t row = 0;
@@ -77,13 +82,10 @@ Solver::FarMovers Solver::findFarMovers(float minDistance) const {
     for (std::uint32_t k = 0; k < lookupCount[f]; ++k, ++row) {
       for (std::uint32_t b : perLookup.of(row))
         far.candidates.push_back({bObject_[b], bTriangle_[b]});
-      if (!wallIntegrals_) continue;
-      for (std::size_t o = 0; o < boundaries_.size(); ++o) {
-        const BoundaryObject& obj = *boundaries_[o];
-        const Vec3f local = obj.worldFromObject().inverse(Eigen::Isometry) * lookups[row];
-        if (const auto q = obj.surface().closestWithin(local, support_))
+      for (std::size_t o = 0; o < wallFrames.size(); ++o)
+        if (const auto q =
+                boundaries_[o]->surface().closestWithin(wallFrames[o] * lookups[row], support_))
           far.candidates.push_back({std::uint32_t(o), q->triangle});
-      }
     }
     far.offsets[f + 1] = std::uint32_t(far.candidates.size());
   }
@@ -116,10 +118,11 @@ void Solver::correctBoundaryPenetration() {
           Affine3f objectFromWorld[kMaxObjects];
           std::uint32_t triObj[kMaxTriangles], tris[kMaxTriangles];
           int nObj = 0, nTri = 0;
+          // Adds triangle t of object o; @return the object's slot, -1 when they are full.
           const auto add = [&](std::uint32_t o, std::uint32_t t) {
             int oi = int(std::find(objs, objs + nObj, o) - objs);
             if (oi == nObj) {
-              if (nObj == kMaxObjects) return;
+              if (nObj == kMaxObjects) return -1;
               objs[nObj] = o;
               objectFromWorld[nObj] = boundaries_[o]->worldFromObject().inverse(Eigen::Isometry);
               ++nObj;
@@ -131,16 +134,22 @@ void Solver::correctBoundaryPenetration() {
               triObj[nTri] = std::uint32_t(oi);
               tris[nTri++] = t;
             }
+            return oi;
           };
           for (std::uint32_t b : fb_.of(i)) add(bObject_[b], bTriangle_[b]);
+          // Walls: each one's closest triangle at the start, and each wall object's closest
+          // triangle at the end (a particle that slid along a tessellated wall may cross
+          // the next triangle). A crossed triangle, or one within the minimum distance, is
+          // within max(dmin, path length) of the end: the query needs no farther reach.
+          bool endQueried[kMaxObjects] = {};
+          const float endReach = std::max(dmin, (x[i] - xOld_[i]).norm());
           for (std::uint32_t k = wallOffsets_[i]; k < wallOffsets_[i + 1]; ++k) {
-            // A wall's closest triangle at the start, and at the end (a particle that slid
-            // along a tessellated wall may cross the next triangle).
             const WallContact& w = walls_[k];
-            add(w.object, w.triangle);
-            const BoundaryObject& obj = *boundaries_[w.object];
-            if (const auto q = obj.surface().closestWithin(
-                    obj.worldFromObject().inverse(Eigen::Isometry) * x[i], support_))
+            const int oi = add(w.object, w.triangle);
+            if (oi < 0 || endQueried[oi]) continue;
+            endQueried[oi] = true;
+            if (const auto q = boundaries_[w.object]->surface().closestWithin(
+                    objectFromWorld[oi] * x[i], endReach))
               add(w.object, q->triangle);
           }
           if (nTri == 0) {
