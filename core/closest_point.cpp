@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "il/core/error.h"
+#include "il/core/surface_hierarchy.h"
 
 // Why not Eigen's unsupported KdBVH + BVMinimize: it is a binary tree of per-triangle
 // boxes whose frontier lives in a std::priority_queue (allocated per query) and it tests
@@ -81,16 +82,11 @@ Vec3dLocal closestOnTriangle(const Vec3dLocal& p, const Vec3dLocal& a, const Vec
   return e1 <= e2 ? q1 : q2;
 }
 
-using F4 = Eigen::Array4f;
-
-/// Four triangles in structure-of-arrays form, tested together (one SSE/NEON lane each).
-/// A leaf with fewer than four triangles repeats its first one in the spare lanes.
-struct Packet {
-  F4 ax, ay, az, bx, by, bz, cx, cy, cz;
-  F4 nx, ny, nz;                        // unit face normals
-  std::array<std::uint32_t, 4> source;  // triangle index in the caller's mesh
-  std::uint32_t count = 4;              // lanes in use
-};
+using detail::F4;
+using detail::Hierarchy;
+using detail::kStackSize;
+using detail::Packet;
+using detail::WideNode;
 
 /// Squared distances from p to the packet's four triangles, in float and without branches.
 ///
@@ -140,13 +136,6 @@ inline Vec3dLocal exactClosest(const Packet& packet, std::uint32_t lane, const V
                            Vec3dLocal(packet.cx[lane], packet.cy[lane], packet.cz[lane]));
 }
 
-/// Four child boxes in structure-of-arrays form. child[k] >= 0 is a node index, < 0 is
-/// packet ~child[k]; an unused slot has an empty box (lo = +inf), never closer than anything.
-struct WideNode {
-  F4 loX, loY, loZ, hiX, hiY, hiZ;
-  std::array<std::int32_t, 4> child;
-};
-
 /// Squared distances from p to the four child boxes.
 inline F4 boxDistance2(const WideNode& n, float px, float py, float pz) {
   const F4 dx = (n.loX - px).max(px - n.hiX).max(0.f);
@@ -154,13 +143,6 @@ inline F4 boxDistance2(const WideNode& n, float px, float py, float pz) {
   const F4 dz = (n.loZ - pz).max(pz - n.hiZ).max(0.f);
   return dx * dx + dy * dy + dz * dz;
 }
-
-constexpr std::uint32_t kLeafSize = 4;  // one packet
-// Surface-area splits can be lopsided, so deeper than this the builder only halves: the
-// binary tree is then at most kSahDepth + 31 deep for 2^31 triangles, and the traversal,
-// which per level pops one entry and pushes at most four, fits a fixed stack.
-constexpr int kSahDepth = 32;
-constexpr int kStackSize = 4 * (kSahDepth + 33);
 
 /// Asks for a child's memory as soon as it is pushed: traversal is a chain of dependent
 /// loads, and by the time a farther child is popped its cache lines have arrived.
@@ -200,224 +182,6 @@ Vec3f closestPointOnTriangle(const Vec3f& p, const Vec3f& a, const Vec3f& b, con
       .cast<float>();
 }
 
-namespace {
-
-/// Binary hierarchy built first, then collapsed into the 4-wide one.
-struct BinaryNode {
-  Aabb box;
-  std::uint32_t left = 0, right = 0;   // inner node: children
-  std::uint32_t first = 0, count = 0;  // leaf: triangles order[first, first + count)
-};
-
-struct Hierarchy {
-  std::vector<WideNode> nodes;  // nodes[0] is the root
-  std::vector<Packet> packets;
-};
-
-class HierarchyBuilder {
- public:
-  HierarchyBuilder(const TriangleMesh& mesh, std::vector<std::uint32_t>& order)
-      : mesh_(mesh), order_(order), centroids_(mesh.triangleCount()) {
-    for (const std::uint32_t t : order_) {
-      const auto& tri = mesh.triangles[t];
-      centroids_[t] = (mesh.vertices[tri[0]] + mesh.vertices[tri[1]] + mesh.vertices[tri[2]]) / 3.f;
-    }
-    binary_.reserve(2 * order_.size() / kLeafSize + 2);
-    buildBinary(0, static_cast<std::uint32_t>(order_.size()));
-  }
-
-  void emit(Hierarchy& out) {
-    out.packets.reserve(binary_.size() / 2 + 1);
-    out.nodes.reserve(binary_.size() / 3 + 1);
-    out.nodes.emplace_back();
-    if (binary_[0].count > 0) {
-      // A mesh of at most four triangles: the root holds one leaf.
-      fillWide(out, 0, {0});
-    } else {
-      collapse(out, 0, 0);
-    }
-  }
-
- private:
-  std::uint32_t buildBinary(std::uint32_t begin, std::uint32_t end, int depth = 0) {
-    const auto index = static_cast<std::uint32_t>(binary_.size());
-    binary_.emplace_back();
-    Aabb box;
-    Aabb centroidBox;
-    for (std::uint32_t i = begin; i < end; ++i) {
-      for (const std::uint32_t v : mesh_.triangles[order_[i]]) box.extend(mesh_.vertices[v]);
-      centroidBox.extend(centroids_[order_[i]]);
-    }
-    binary_[index].box = box;
-    if (end - begin <= kLeafSize) {
-      binary_[index].first = begin;
-      binary_[index].count = end - begin;
-      return index;
-    }
-    std::uint32_t mid = depth < kSahDepth ? sahSplit(begin, end, centroidBox) : begin;
-    if (mid == begin) mid = medianSplit(begin, end, centroidBox);
-    const std::uint32_t left = buildBinary(begin, mid, depth + 1);
-    const std::uint32_t right = buildBinary(mid, end, depth + 1);
-    binary_[index].left = left;
-    binary_[index].right = right;
-    return index;
-  }
-
-  /// Binned surface-area split: tighter boxes than a median split, so fewer subtrees come
-  /// within the current best distance. Returns `begin` when no plane separates anything.
-  std::uint32_t sahSplit(std::uint32_t begin, std::uint32_t end, const Aabb& centroidBox) {
-    constexpr int kBins = 16;
-    const auto area = [](const Aabb& b) {
-      if (b.isEmpty()) return 0.f;
-      const Vec3f d = b.sizes();
-      return d.x() * d.y() + d.y() * d.z() + d.z() * d.x();
-    };
-    float bestCost = std::numeric_limits<float>::infinity();
-    int bestAxis = -1;
-    int bestPlane = 0;
-    for (int axis = 0; axis < 3; ++axis) {
-      const float lo = centroidBox.min()[axis];
-      const float extent = centroidBox.max()[axis] - lo;
-      if (!(extent > 0.f)) continue;
-      std::array<Aabb, kBins> boxes;
-      std::array<std::uint32_t, kBins> counts{};
-      for (std::uint32_t i = begin; i < end; ++i) {
-        const int bin = binOf(centroids_[order_[i]][axis], lo, extent, kBins);
-        ++counts[bin];
-        for (const std::uint32_t v : mesh_.triangles[order_[i]])
-          boxes[bin].extend(mesh_.vertices[v]);
-      }
-      // Sweep from the right, then from the left: cost of a plane after bin k.
-      std::array<float, kBins> rightCost{};
-      Aabb right;
-      std::uint32_t rightCount = 0;
-      for (int k = kBins - 1; k > 0; --k) {
-        right.extend(boxes[k]);
-        rightCount += counts[k];
-        rightCost[k - 1] = area(right) * static_cast<float>(rightCount);
-      }
-      Aabb left;
-      std::uint32_t leftCount = 0;
-      for (int k = 0; k < kBins - 1; ++k) {
-        left.extend(boxes[k]);
-        leftCount += counts[k];
-        if (leftCount == 0 || leftCount == end - begin) continue;
-        const float cost = area(left) * static_cast<float>(leftCount) + rightCost[k];
-        if (cost < bestCost) {
-          bestCost = cost;
-          bestAxis = axis;
-          bestPlane = k;
-        }
-      }
-    }
-    if (bestAxis < 0) return begin;
-    const float lo = centroidBox.min()[bestAxis];
-    const float extent = centroidBox.max()[bestAxis] - lo;
-    const auto split =
-        std::partition(order_.begin() + begin, order_.begin() + end, [&](std::uint32_t t) {
-          return binOf(centroids_[t][bestAxis], lo, extent, kBins) <= bestPlane;
-        });
-    return static_cast<std::uint32_t>(split - order_.begin());
-  }
-
-  static int binOf(float x, float lo, float extent, int bins) {
-    const int bin = static_cast<int>(static_cast<float>(bins) * ((x - lo) / extent));
-    return std::clamp(bin, 0, bins - 1);
-  }
-
-  /// Median split along the widest centroid axis: always halves, which bounds the depth.
-  /// The index tie-break keeps the tree independent of the nth_element implementation.
-  std::uint32_t medianSplit(std::uint32_t begin, std::uint32_t end, const Aabb& centroidBox) {
-    int axis = 0;
-    centroidBox.sizes().maxCoeff(&axis);
-    const std::uint32_t mid = begin + (end - begin) / 2;
-    std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
-                     [&](std::uint32_t l, std::uint32_t r) {
-                       const float cl = centroids_[l][axis];
-                       const float cr = centroids_[r][axis];
-                       return cl < cr || (cl == cr && l < r);
-                     });
-    return mid;
-  }
-
-  /// Fills wide node `wide` from binary inner node `b`: its children, opened up (largest
-  /// box first) until there are four, so a wide node replaces about two binary levels.
-  void collapse(Hierarchy& out, std::uint32_t wide, std::uint32_t b) {
-    std::vector<std::uint32_t> children = {binary_[b].left, binary_[b].right};
-    while (children.size() < 4) {
-      std::size_t open = children.size();
-      float largest = -1.f;
-      for (std::size_t k = 0; k < children.size(); ++k) {
-        const BinaryNode& c = binary_[children[k]];
-        const float extent = c.box.sizes().sum();
-        if (c.count == 0 && extent > largest) {
-          largest = extent;
-          open = k;
-        }
-      }
-      if (open == children.size()) break;  // all leaves
-      const BinaryNode& c = binary_[children[open]];
-      children[open] = c.left;
-      children.push_back(c.right);
-    }
-    fillWide(out, wide, children);
-  }
-
-  void fillWide(Hierarchy& out, std::uint32_t wide, const std::vector<std::uint32_t>& children) {
-    constexpr float inf = std::numeric_limits<float>::infinity();
-    WideNode node;
-    node.loX = node.loY = node.loZ = F4::Constant(inf);
-    node.hiX = node.hiY = node.hiZ = F4::Constant(-inf);
-    node.child.fill(std::numeric_limits<std::int32_t>::min());  // unused; its box is empty
-    for (std::size_t k = 0; k < children.size(); ++k) {
-      const BinaryNode& c = binary_[children[k]];
-      node.loX[k] = c.box.min().x();
-      node.loY[k] = c.box.min().y();
-      node.loZ[k] = c.box.min().z();
-      node.hiX[k] = c.box.max().x();
-      node.hiY[k] = c.box.max().y();
-      node.hiZ[k] = c.box.max().z();
-      if (c.count > 0) {
-        node.child[k] = ~static_cast<std::int32_t>(out.packets.size());
-        out.packets.push_back(makePacket(c));
-      } else {
-        node.child[k] = static_cast<std::int32_t>(out.nodes.size());
-        out.nodes.emplace_back();
-      }
-    }
-    out.nodes[wide] = node;
-    for (std::size_t k = 0; k < children.size(); ++k) {
-      if (node.child[k] >= 0) collapse(out, static_cast<std::uint32_t>(node.child[k]), children[k]);
-    }
-  }
-
-  Packet makePacket(const BinaryNode& leaf) const {
-    Packet p;
-    for (std::uint32_t lane = 0; lane < 4; ++lane) {
-      const std::uint32_t t = order_[leaf.first + std::min(lane, leaf.count - 1)];
-      const auto& tri = mesh_.triangles[t];
-      const Vec3f& a = mesh_.vertices[tri[0]];
-      const Vec3f& b = mesh_.vertices[tri[1]];
-      const Vec3f& c = mesh_.vertices[tri[2]];
-      const Vec3f n = mesh_.faceNormal(t);
-      p.ax[lane] = a.x(), p.ay[lane] = a.y(), p.az[lane] = a.z();
-      p.bx[lane] = b.x(), p.by[lane] = b.y(), p.bz[lane] = b.z();
-      p.cx[lane] = c.x(), p.cy[lane] = c.y(), p.cz[lane] = c.z();
-      p.nx[lane] = n.x(), p.ny[lane] = n.y(), p.nz[lane] = n.z();
-      p.source[lane] = t;
-    }
-    p.count = leaf.count;
-    return p;
-  }
-
-  const TriangleMesh& mesh_;
-  std::vector<std::uint32_t>& order_;
-  std::vector<Vec3f> centroids_;
-  std::vector<BinaryNode> binary_;
-};
-
-}  // namespace
-
 struct SurfaceQuery::Impl {
   Hierarchy tree;
   std::size_t triangleCount = 0;
@@ -427,6 +191,9 @@ struct SurfaceQuery::Impl {
   // multiple of the ~10 roundings along its longest chain, counted twice because both the
   // best triangle's and a rival's distance may be off.
   float slackPerUnit = 64.f * std::numeric_limits<float>::epsilon();
+
+  /// Bound on the float distance test's rounding for a query at `q`.
+  float slack(const Vec3f& q) const { return slackPerUnit * (q.cwiseAbs().maxCoeff() + scale); }
 };
 
 SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh) : impl_(std::make_unique<Impl>()) {
@@ -442,8 +209,7 @@ SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh) : impl_(std::make_unique<Im
     throw DataError("SurfaceQuery: mesh has too many triangles");
   }
   impl_->triangleCount = order.size();
-  HierarchyBuilder builder(mesh, order);
-  builder.emit(impl_->tree);
+  impl_->tree = detail::buildSurfaceHierarchy(mesh, order);
   const Aabb bounds = mesh.bounds();
   impl_->onSurface = onSurfaceTolerance(bounds);
   impl_->scale = std::max(bounds.min().cwiseAbs().maxCoeff(), bounds.max().cwiseAbs().maxCoeff());
@@ -465,7 +231,7 @@ SurfacePoint SurfaceQuery::closest(const Vec3f& query) const {
 std::optional<SurfacePoint> SurfaceQuery::closestWithin(const Vec3f& query,
                                                         float maxDistance) const {
   if (!(maxDistance >= 0.f)) return std::nullopt;
-  const float slack = impl_->slackPerUnit * (query.cwiseAbs().maxCoeff() + impl_->scale);
+  const float slack = impl_->slack(query);
   const float reach = maxDistance + slack;
   std::optional<SurfacePoint> found = search(query, reach * reach);
   if (found && !(found->distance <= maxDistance)) found.reset();
@@ -482,7 +248,7 @@ void SurfaceQuery::within(const Vec3f& query, float maxDistance,
   const Vec3dLocal p = query.cast<double>();
   // Boxes and float distances within slack of the bound are kept (see search), the exact
   // double distance decides.
-  const float slack = impl_->slackPerUnit * (query.cwiseAbs().maxCoeff() + impl_->scale);
+  const float slack = impl_->slack(query);
   const float keep = maxDistance + slack, keep2 = keep * keep;
   const double max2 = double(maxDistance) * maxDistance;
   std::array<std::int32_t, kStackSize> stack;
@@ -530,7 +296,7 @@ std::optional<SurfacePoint> SurfaceQuery::search(const Vec3f& query, float bound
   // box is within slack too. The answer is therefore the exact closest triangle (lowest
   // index among exact ties), the same one the brute-force reference finds, whatever the
   // shape of the tree.
-  const float slack = impl_->slackPerUnit * (query.cwiseAbs().maxCoeff() + impl_->scale);
+  const float slack = impl_->slack(query);
   float bestFast2 = std::numeric_limits<float>::infinity();
   float keep2 = bound2;  // (sqrt(bestFast2) + slack)^2 once a triangle was seen
   double bestExact2 = std::numeric_limits<double>::infinity();
