@@ -279,9 +279,6 @@ void SurfaceQuery::within(const Vec3f& query, float maxDistance,
     for (int k = 0; k < 4; ++k)
       if (boxes[k] <= keep2) stack[top++] = node.child[k];
   }
-  std::sort(out.begin(), out.end(), [](const SurfacePoint& a, const SurfacePoint& b) {
-    return a.distance < b.distance || (a.distance == b.distance && a.triangle < b.triangle);
-  });
 }
 
 std::optional<SurfacePoint> SurfaceQuery::search(const Vec3f& query, float bound2) const {

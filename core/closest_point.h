@@ -46,8 +46,8 @@ class SurfaceQuery {
   std::optional<SurfacePoint> closestWithin(const Vec3f& query, float maxDistance) const;
 
   /// @brief Every triangle that comes within `maxDistance` of `query`, each with its own
-  /// closest point and normal (as closest() gives them), appended to `out` (cleared first)
-  /// in increasing distance, ties by triangle index.
+  /// closest point and normal (as closest() gives them), in `out` (cleared first). The
+  /// order is the hierarchy's (deterministic for a mesh, not sorted).
   void within(const Vec3f& query, float maxDistance, std::vector<SurfacePoint>& out) const;
 
   /// Number of triangles in the hierarchy (degenerate ones are left out).

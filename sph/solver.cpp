@@ -191,6 +191,8 @@ void Solver::findWalls() {
   // a wall acts on particles closer than h to it.
   const float offset = float(settings_.boundary_rest_distance_factor - 1.0) * radius_;
   const float reach = support_ + offset;
+  const float behind = 1e-3f * radius_;  // coplanar within rounding counts as behind
+  const bool friction = settings_.boundary_viscosity > 0;  // else no force reads them
   struct Object {
     const BoundaryObject* b;
     Affine3f objectFromWorld;
@@ -214,9 +216,15 @@ void Solver::findWalls() {
     struct Plane {
       WallContact contact;
       Vec3f faceNormal;  // world
+      Vec3f point;       // the closest point, world
       float share;       // the plane's own density integral
     };
     std::vector<Plane> planes;
+    struct Candidate {
+      Vec3f dir, face, point;   // world frame
+      const SurfacePoint* hit;  // null once it joined a plane or started one
+    };
+    std::vector<Candidate> candidates;
     for (std::size_t blk = r.begin(); blk != r.end(); ++blk) {
       std::vector<WallContact>& out = perBlock[blk];
       for (std::size_t i = blk * kBlock; i < std::min(n, (blk + 1) * kBlock); ++i) {
@@ -231,28 +239,53 @@ void Solver::findWalls() {
           if (!obj.box.contains(local)) continue;
           obj.b->surface().within(local, reach, hits);
           const Affine3f& wfo = obj.b->worldFromObject();
-          for (const SurfacePoint& q : hits) {
-            // The distance field's gradient; on the surface itself, the face normal.
-            const Vec3f dir =
-                wfo.linear() *
-                (q.distance > 1e-6f * radius_ ? Vec3f((local - q.point) / q.distance) : q.normal);
-            const Vec3f face = wfo.linear() * q.normal;
-            constexpr float kSameDirection = 0.819f;  // cos 35 degrees
-            bool joined = false;
-            for (const Plane& p : planes)
-              joined = joined || p.faceNormal.dot(face) > kSameDirection ||
-                       p.contact.normal.dot(dir) > kSameDirection;
-            if (joined) continue;
+          // Directions of every hit, world frame: the distance field's gradient (on the
+          // surface itself the face normal) and the face normal.
+          candidates.clear();
+          for (const SurfacePoint& q : hits)
+            candidates.push_back({wfo.linear() * (q.distance > 1e-6f * radius_
+                                                      ? Vec3f((local - q.point) / q.distance)
+                                                      : q.normal),
+                                  wfo.linear() * q.normal, wfo * q.point, &q});
+          // Nearest first: the nearest hit that joins no plane yet starts one, until every
+          // hit has joined (a selection, not a sort: a particle has few planes and many
+          // hits). A hit joins a plane whose face normal or closest-point direction is
+          // within 35 degrees of its own, or that it lies behind: the other walls of a
+          // concave corner rise in front of the nearest one, while the far facets of a
+          // convex body (a tube, a box's other sides) lie behind its tangent plane and are
+          // already inside its half-space.
+          for (;;) {
+            Candidate* best = nullptr;
+            for (Candidate& c : candidates) {
+              if (!c.hit) continue;
+              constexpr float kSameDirection = 0.819f;  // cos 35 degrees
+              bool joined = false;
+              for (const Plane& p : planes)
+                joined = joined || p.faceNormal.dot(c.face) > kSameDirection ||
+                         p.contact.normal.dot(c.dir) > kSameDirection ||
+                         p.contact.normal.dot(c.point - p.point) <= behind;
+              if (joined) {
+                c.hit = nullptr;
+              } else if (!best || c.hit->distance < best->hit->distance ||
+                         (c.hit->distance == best->hit->distance &&
+                          c.hit->triangle < best->hit->triangle)) {
+                best = &c;
+              }
+            }
+            if (!best) break;
+            const SurfacePoint& q = *best->hit;
             Plane p;
-            p.faceNormal = face;
+            p.faceNormal = best->face;
+            p.point = best->point;
             WallContact& w = p.contact;
-            w.normal = dir;
+            w.normal = best->dir;
             w.velocity = obj.b->velocityAt(wfo * q.point);
             w.distance = q.distance - offset;
             w.object = std::uint32_t(o);
             w.triangle = q.triangle;
             p.share = wi.density(w.distance);
             planes.push_back(p);
+            best->hit = nullptr;
           }
         }
         // The planes' half-spaces together: 1 - prod_k (1 - D_k), exact for orthogonal
@@ -268,8 +301,10 @@ void Solver::findWalls() {
           w.density = before * planes[k].share;
           w.gradient = -others * wi.densitySlope(w.distance) * w.normal;
           w.neighbors = others * wi.neighbourCount(w.distance);
-          w.frictionNormal = others * wi.frictionNormal(w.distance);
-          w.frictionTangential = others * wi.frictionTangential(w.distance);
+          if (friction) {
+            w.frictionNormal = others * wi.frictionNormal(w.distance);
+            w.frictionTangential = others * wi.frictionTangential(w.distance);
+          }
           before *= 1.f - planes[k].share;
           out.push_back(w);
           ++wallOffsets_[i + 1];

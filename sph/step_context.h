@@ -47,7 +47,9 @@ struct WallContact {
   float distance = 0;              ///< signed distance s to the solid's plane (m), > 0 outside it
   float density = 0;               ///< integral of W: the Sigma_b V_b W_ib (density ratio)
   float neighbors = 0;             ///< lattice sites of the solid inside the support
-  float frictionNormal = 0;        ///< viscosity integrals (1/m^3), WallIntegrals::frictionNormal
+  /// Viscosity integrals (1/m^3), WallIntegrals::frictionNormal and frictionTangential;
+  /// 0 unless the solver's boundary_viscosity is positive (no force reads them then).
+  float frictionNormal = 0;
   float frictionTangential = 0;
   std::uint32_t object = 0;    ///< boundary index
   std::uint32_t triangle = 0;  ///< the mesh triangle holding the closest point

@@ -222,12 +222,17 @@ TEST(SurfaceQuery, RangeQueriesMatchBruteForce) {
     }
     if (expected.empty()) continue;
     ASSERT_EQ(hits.size(), expected.size()) << i;
-    for (std::size_t k = 1; k < hits.size(); ++k) ASSERT_LE(hits[k - 1].distance, hits[k].distance);
     std::vector<std::uint32_t> got;
     for (const SurfacePoint& h : hits) got.push_back(h.triangle);
     std::sort(got.begin(), got.end());
     ASSERT_EQ(got, expected) << i;
-    ASSERT_EQ(hits.front().triangle, nearest.triangle);
+    // Each hit is its triangle's exact closest point, the nearest one closest()'s.
+    const auto first = std::min_element(
+        hits.begin(), hits.end(), [](const SurfacePoint& a, const SurfacePoint& b) {
+          return a.distance < b.distance || (a.distance == b.distance && a.triangle < b.triangle);
+        });
+    ASSERT_EQ(first->triangle, nearest.triangle);
+    ASSERT_EQ(first->point, nearest.point);
     listed += hits.size();
   }
   EXPECT_GT(found, 100u);  // the radii reach the surface often enough to mean something

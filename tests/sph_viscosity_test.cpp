@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <unordered_map>
 #include <vector>
 
@@ -149,8 +151,10 @@ TEST(ViscosityStandard, LeavesTranslationAndRigidRotationAlone) {
 // A 3-layer slab of fluid sliding along a floor at 1 m/s: the wall slows it only with
 // boundary viscosity; a floor moving under resting fluid drags it along.
 float meanSlipAcceleration(double boundaryNu, const Vec3f& fluidVelocity,
-                           const Vec3f& floorVelocity) {
-  Solver solver(standardSettings(1e-3, boundaryNu), registryWithNoPressure());
+                           const Vec3f& floorVelocity, const std::string& model = "particles") {
+  SolverSettings s = standardSettings(1e-3, boundaryNu);
+  s.boundary_model = model;
+  Solver solver(s, registryWithNoPressure());
   solver.addBoundary(makeBoxMesh(Aabb(Vec3f(-1, -1, -0.1f), Vec3f(1, 1, 0))), "floor");
   solver.setBoundaryTransform(0, Affine3f::Identity(), floorVelocity, Vec3f::Zero());
   solver.addFluidBlock(Aabb(Vec3f(-0.2f, -0.2f, 0), Vec3f(0.2f, 0.2f, 0.06f)), Vec3f::Zero());
@@ -174,6 +178,27 @@ TEST(ViscosityStandard, WallFrictionOnlyWithBoundaryViscosity) {
   EXPECT_NEAR(meanSlipAcceleration(1e-3, Vec3f::Zero(), -slide), braking, 1e-3f * -braking);
   // Twice the viscosity, twice the friction.
   EXPECT_NEAR(meanSlipAcceleration(2e-3, slide, Vec3f::Zero()), 2 * braking, 1e-3f * -braking);
+}
+
+// The distance boundary model's wall friction (the same sum integrated over the wall's
+// half-space, WallIntegrals::frictionNormal) has the same properties. It is stronger than
+// the particle wall's for the same boundary_viscosity: its solid begins 1.25 r in front of
+// the mesh, where the Akinci layer sits on it, and the summand weighs near points by
+// 1 / |x_ib|^2. Measured on this slab: 4.3 times (-0.786 against -0.183 m/s^2); the bound
+// guards that figure, which docs/scene_format.md gives users.
+TEST(ViscosityStandard, DistanceWallFrictionBehavesLikeTheParticleWall) {
+  const Vec3f slide(1, 0, 0);
+  EXPECT_NEAR(meanSlipAcceleration(0, slide, Vec3f::Zero(), "distance"), 0.f, 1e-4f);
+  const float particles = meanSlipAcceleration(1e-3, slide, Vec3f::Zero());
+  const float braking = meanSlipAcceleration(1e-3, slide, Vec3f::Zero(), "distance");
+  std::printf("wall friction: particles %.4f, distance %.4f m/s^2\n", particles, braking);
+  EXPECT_LT(braking, -0.05f) << "sliding fluid is slowed by the wall";
+  EXPECT_NEAR(meanSlipAcceleration(1e-3, Vec3f::Zero(), -slide, "distance"), braking,
+              1e-3f * -braking);
+  EXPECT_NEAR(meanSlipAcceleration(2e-3, slide, Vec3f::Zero(), "distance"), 2 * braking,
+              1e-3f * -braking);
+  EXPECT_GT(braking / particles, 4.f);
+  EXPECT_LT(braking / particles, 4.6f);
 }
 
 TEST(ViscosityStandard, LimitsTheTimeStepLikeAnExplicitDiffusion) {
