@@ -179,23 +179,28 @@ HydrostaticResult settleTank(const std::string& method, double settleSeconds, do
   return r;
 }
 
-TEST(HydrostaticTank, DfsphPressureFollowsRhoGDepth) {
-  const HydrostaticResult r = settleTank("dfsph", 2.0, 1.0);
+// What a settled DFSPH tank must show, whatever its boundary; the speeds against the
+// tank's velocity scale sqrt(g H) = 1.6 m/s.
+void expectDfsphHoldsTheTank(const HydrostaticResult& r, double meanSpeed, double maxSpeed) {
   EXPECT_GT(r.interior, 200u);
   EXPECT_LT(r.slopeError, 0.065);                      // see the measurements at the top
   EXPECT_NEAR(r.fittedHeight, r.surfaceHeight, 0.02);  // within one particle diameter
-  // "Near zero" against the tank's velocity scale sqrt(g H) = 1.6 m/s. The drag has removed
-  // the sloshing: what remains in the free phase is DFSPH's own residual motion (each step's
-  // solve stops at the 0.05 % tolerance and leaves velocity noise; it reappears within
-  // 0.1 s of switching the drag off, at viscosity 0.01 and 0.1 alike), 0.01-0.014 m/s on
-  // average and 0.05-0.14 m/s for single free-surface particles. Bounds: mean below 1.2 %
-  // and maximum below 5 % of sqrt(g H) (they were 0.01 and 0.05 m/s, which the measured
-  // 0.014 and 0.051 m/s miss by this noise, not by motion of the tank).
-  EXPECT_LT(r.meanSpeed, 0.02);
-  EXPECT_LT(r.maxSpeed, 0.08);
+  EXPECT_LT(r.meanSpeed, meanSpeed);
+  EXPECT_LT(r.maxSpeed, maxSpeed);
   EXPECT_EQ(r.escaped, 0u);
   // The density solve reaches its 0.05 % tolerance every step.
   EXPECT_LE(r.maxDensityErrorPercent, 0.05);
+}
+
+// "Near zero" speeds: the drag has removed the sloshing, and what remains in the free phase
+// is DFSPH's own residual motion (each step's solve stops at the 0.05 % tolerance and
+// leaves velocity noise; it reappears within 0.1 s of switching the drag off, at viscosity
+// 0.01 and 0.1 alike), 0.01-0.014 m/s on average and 0.05-0.14 m/s for single free-surface
+// particles. Bounds: mean below 1.2 % and maximum below 5 % of sqrt(g H) (they were 0.01
+// and 0.05 m/s, which the measured 0.014 and 0.051 m/s miss by this noise, not by motion
+// of the tank).
+TEST(HydrostaticTank, DfsphPressureFollowsRhoGDepth) {
+  expectDfsphHoldsTheTank(settleTank("dfsph", 2.0, 1.0), 0.02, 0.08);
 }
 
 // The distance boundary model (sph/wall_integrals.h) holds the same tank: its walls are
@@ -205,14 +210,7 @@ TEST(HydrostaticTank, DfsphPressureFollowsRhoGDepth) {
 // residual motion is a little above the particle boundary's (0.017 / 0.073 m/s): bounds
 // at 2 % and 7.5 % of sqrt(g H).
 TEST(HydrostaticTank, DistanceBoundaryHoldsTheSameColumn) {
-  const HydrostaticResult r = settleTank("dfsph", 2.0, 1.0, "distance");
-  EXPECT_GT(r.interior, 200u);
-  EXPECT_LT(r.slopeError, 0.065);
-  EXPECT_NEAR(r.fittedHeight, r.surfaceHeight, 0.02);
-  EXPECT_LT(r.meanSpeed, 0.032);
-  EXPECT_LT(r.maxSpeed, 0.12);
-  EXPECT_EQ(r.escaped, 0u);
-  EXPECT_LE(r.maxDensityErrorPercent, 0.05);
+  expectDfsphHoldsTheTank(settleTank("dfsph", 2.0, 1.0, "distance"), 0.032, 0.12);
 }
 
 // WCSPH is compressible by design (about 1 % at the floor here, B = 50 kPa) and settles
