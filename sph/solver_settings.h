@@ -79,9 +79,10 @@ struct SolverSettings {
   ///   1.5 r. Exact for any shape the sampling resolves, including thin shells and sharp
   ///   corners; costs ~117 B per boundary particle and a fluid-boundary neighbour search.
   /// - "distance": no boundary particles; each fluid particle within reach of a mesh takes
-  ///   the kernel integrals of the half-space beyond the mesh's closest point
-  ///   (sph/wall_integrals.h), from one closest-point query per mesh and step. No memory
-  ///   per wall area; flat walls exact, concave corners under-counted.
+  ///   the kernel integrals of the half-spaces beyond its wall planes there
+  ///   (sph/wall_integrals.h), from one range query on the mesh per step. No memory per
+  ///   wall area; flat walls exact, concave corners combined from their walls, convex
+  ///   edges and features thinner than the support over-counted as solid.
   /// In both the first fluid layer rests at boundary_rest_distance_factor r from the mesh:
   /// the distance model's solid begins (boundary_rest_distance_factor - 1) r in front of
   /// the mesh, so that scenes fill and hold the same water under either.

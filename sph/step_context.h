@@ -36,10 +36,12 @@ struct PairData {
   }
 };
 
-/// @brief One boundary mesh within reach of a fluid particle under the distance boundary
+/// @brief One wall plane within reach of a fluid particle under the distance boundary
 /// model (SolverSettings::boundary_model "distance"): the wall's terms, each the integral
-/// over the half-space beyond the mesh's closest point (sph/wall_integrals.h) of what a sum
-/// over Akinci boundary particles would take. Computed at the step's start.
+/// over the half-space beyond the plane (sph/wall_integrals.h) of what a sum over Akinci
+/// boundary particles would take, weighted for the particle's other planes (a concave
+/// corner has several; Solver::findWalls) so that sums over a particle's contacts give its
+/// total. Computed at the step's start.
 struct WallContact {
   Vec3f normal = Vec3f::Zero();    ///< unit, from the wall towards the particle
   Vec3f velocity = Vec3f::Zero();  ///< the wall's velocity at its closest point, m/s

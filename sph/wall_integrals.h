@@ -10,9 +10,10 @@
 /// volume maps of Bender et al. 2019 concentrate it at the closest point). Every sum the
 /// solver takes over Akinci boundary particles, Sigma_b V_b f(x_i - x_b), becomes the
 /// integral of f over that half-space, a function of one number: the particle's signed
-/// distance s to the plane (s > 0 outside the solid). Exact for flat walls; at a concave
-/// corner it counts only the nearest wall (the solid there is under-counted by up to the
-/// other wall's share), at a convex edge it over-counts.
+/// distance s to the plane (s > 0 outside the solid). Exact for flat walls. The solver
+/// (Solver::findWalls) takes one plane per wall of a concave edge or corner and combines
+/// their half-spaces as 1 - prod (1 - D_k); a convex edge or a body thinner than the
+/// support is one half-space, which over-counts its solid.
 ///
 /// Why tables and not the closed forms: they hold for any kernel of the solver (cubic
 /// spline, Wendland) from its W alone, integrated once in double precision.
