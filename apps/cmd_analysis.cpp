@@ -1,11 +1,8 @@
 // `landscape retrieve`, `embed` and `predict`: the analysis of a dataset folder
 // (docs/dataset_format.md; what they write is in docs/analysis.md).
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <iostream>
-#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -24,7 +21,6 @@
 #include "il/apps/dataset_analysis.h"
 #include "il/core/atomic_file.h"
 #include "il/core/error.h"
-#include "il/core/hash.h"
 #include "il/core/json.h"
 #include "il/core/mesh_io.h"
 #include "il/landscape/signature_io.h"
