@@ -94,11 +94,16 @@ int main(int argc, char** argv) {
   app.add_option("--density-error", s.density_error_percent, "percent")->capture_default_str();
   app.add_option("--divergence-error", s.divergence_error_percent, "percent")
       ->capture_default_str();
+  app.add_option("--min-iterations", s.min_iterations, "DFSPH density solve")
+      ->capture_default_str();
   app.add_option("--cfl", s.cfl_factor)->capture_default_str();
   app.add_option("--volume-factor", s.particle_volume_factor,
                  "particle volume / lattice volume (SPlisHSPlasH: 0.8)")
       ->capture_default_str();
   app.add_option("--boundary-model", s.boundary_model, "particles (Akinci) or distance")
+      ->capture_default_str();
+  app.add_option("--rest-distance", s.boundary_rest_distance_factor,
+                 "where the first layer rests, in radii from the mesh")
       ->capture_default_str();
   app.add_flag("--trace", trace, "print every step's dt and fastest particle to stderr");
   CLI11_PARSE(app, argc, argv);
