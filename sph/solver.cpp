@@ -62,8 +62,11 @@ Solver::Solver(SolverSettings settings, const PressureSolverRegistry& registry)
   } else if (settings_.viscosity > 0) {
     forces_.push_back(std::make_shared<ViscosityXSPH>(settings_.viscosity));
   }
-  if (settings_.boundary_model == "distance")
+  if (settings_.boundary_model == "distance") {
     wallIntegrals_ = std::make_unique<WallIntegrals>(kernel_, 2.f * radius_);
+    wallPacking_ = wallIntegrals_->packingForRestDistance(
+        radius_, float(settings_.boundary_rest_distance_factor) * radius_);
+  }
   lastDt_ = settings_.max_time_step_seconds;
 }
 

@@ -212,6 +212,7 @@ class Solver {
   std::vector<std::uint32_t> bObject_;            // owning object of each boundary particle
   std::vector<std::uint32_t> bTriangle_;          // its closest triangle in that object's mesh
   std::unique_ptr<WallIntegrals> wallIntegrals_;  // set under the distance boundary model
+  float wallPacking_ = 1.f;  // distance model: the solid's density over the fluid lattice's
   std::vector<std::uint32_t> wallOffsets_;
   std::vector<WallContact> walls_;
   bool boundaryPlaced_ = true;  // bx_, bv_ match the boundaries' poses

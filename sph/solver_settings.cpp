@@ -84,6 +84,12 @@ void SolverSettings::validate(const std::string& path,
               boundary_rest_distance_factor <= 4,
           path, "boundary_rest_distance_factor", boundary_rest_distance_factor,
           "must be in [boundary_min_distance_factor, 4] particle radii");
+  // The distance model packs its solid to hold the first layer at the rest distance
+  // (WallIntegrals::packingForRestDistance): the solid must reach it, and beyond 3/4 of
+  // the support it would have to be more than ~100 times as dense as the fluid.
+  require(boundary_model != "distance" || boundary_rest_distance_factor <= 0.75 * support_factor,
+          path, "boundary_rest_distance_factor", boundary_rest_distance_factor,
+          "must be at most 0.75 support_factor under boundary_model \"distance\"");
   positive(max_pressure_displacement_factor, "max_pressure_displacement_factor");
   require(std::isfinite(max_time_step_growth) && max_time_step_growth >= 1, path,
           "max_time_step_growth", max_time_step_growth, "must be >= 1");

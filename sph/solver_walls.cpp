@@ -21,10 +21,11 @@ void Solver::findWalls() {
   walls_.clear();
   if (!wallIntegrals_ || n == 0 || boundaries_.empty()) return;
   const WallIntegrals& wi = *wallIntegrals_;
-  // The solid begins `offset` in front of the mesh (SolverSettings::boundary_model), and
-  // a wall acts on particles closer than h to it.
-  const float offset = float(settings_.boundary_rest_distance_factor - 1.0) * radius_;
-  const float reach = support_ + offset;
+  // The solid begins at the mesh, and a wall acts on particles closer than h to it. It is
+  // packed `packing` times as densely as the fluid's lattice, so that the first fluid
+  // layer rests at boundary_rest_distance_factor r (SolverSettings::boundary_model).
+  const float reach = support_;
+  const float packing = wallPacking_;
   const float behind = 1e-3f * radius_;  // coplanar within rounding counts as behind
   const bool friction = settings_.boundary_viscosity > 0;  // else no force reads them
   struct Object {
@@ -114,7 +115,7 @@ void Solver::findWalls() {
             WallContact& w = p.contact;
             w.normal = best->dir;
             w.velocity = obj.b->velocityAt(wfo * q.point);
-            w.distance = q.distance - offset;
+            w.distance = q.distance;
             w.object = std::uint32_t(o);
             w.triangle = q.triangle;
             p.share = wi.density(w.distance);
@@ -131,13 +132,15 @@ void Solver::findWalls() {
           float others = 1.f;  // prod_{j != k} (1 - D_j)
           for (std::size_t j = 0; j < planes.size(); ++j)
             if (j != k) others *= 1.f - planes[j].share;
+          // The union is filled at the walls' packing; the neighbour count stays the
+          // lattice's (the free-surface tests count sites, not mass).
           WallContact w = planes[k].contact;
-          w.density = before * planes[k].share;
-          w.gradient = -others * wi.densitySlope(w.distance) * w.normal;
+          w.density = packing * before * planes[k].share;
+          w.gradient = -packing * others * wi.densitySlope(w.distance) * w.normal;
           w.neighbors = others * wi.neighbourCount(w.distance);
           if (friction) {
-            w.frictionNormal = others * wi.frictionNormal(w.distance);
-            w.frictionTangential = others * wi.frictionTangential(w.distance);
+            w.frictionNormal = packing * others * wi.frictionNormal(w.distance);
+            w.frictionTangential = packing * others * wi.frictionTangential(w.distance);
           }
           before *= 1.f - planes[k].share;
           out.push_back(w);

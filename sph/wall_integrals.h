@@ -47,6 +47,15 @@ class WallIntegrals {
   float frictionNormal(float s) const { return lookup(frictionNormal_, s); }
   float frictionTangential(float s) const { return lookup(frictionTangential_, s); }
 
+  /// How much denser than the fluid's lattice a solid half-space beginning at the wall
+  /// must be for a fluid lattice's first layer to rest at `restDistance` from it: the
+  /// lattice layers a particle r from the solid misses, density(r), over what the solid
+  /// gives at the rest distance, density(restDistance). 1 when they are equal.
+  /// @pre restDistance < supportRadius() (SolverSettings::validate checks it).
+  float packingForRestDistance(float radius, float restDistance) const {
+    return density(radius) / density(restDistance);
+  }
+
  private:
   float lookup(const std::vector<float>& table, float s) const;
 

@@ -205,12 +205,12 @@ TEST(HydrostaticTank, DfsphPressureFollowsRhoGDepth) {
 
 // The distance boundary model (sph/wall_integrals.h) holds the same tank: its walls are
 // flat and its edges and corners concave, where it combines the walls' half-spaces.
-// Measured: slope 5.3 % off, H_fit 0.2734 vs 0.2742 m, mean speed 0.022 m/s, max 0.088 m/s
-// (0.21 during the free second), no escape, no particle corrected by the leak guard. Its
-// residual motion is a little above the particle boundary's (0.017 / 0.073 m/s): bounds
-// at 2 % and 7.5 % of sqrt(g H).
+// Measured: slope 1.3 % off, H_fit 0.2833 vs 0.2804 m, mean speed 0.017 m/s, max 0.077 m/s
+// (0.45 during the free second), no escape. Its residual motion is the particle
+// boundary's (0.017 / 0.073 m/s): bounds at 1.2 % and 5.5 % of sqrt(g H). (Session 9's
+// solid, 1.25 r in front of the mesh at the fluid's packing: 5.3 %, 0.022 / 0.088 m/s.)
 TEST(HydrostaticTank, DistanceBoundaryHoldsTheSameColumn) {
-  expectDfsphHoldsTheTank(settleTank("dfsph", 2.0, 1.0, "distance"), 0.032, 0.12);
+  expectDfsphHoldsTheTank(settleTank("dfsph", 2.0, 1.0, "distance"), 0.02, 0.09);
 }
 
 // WCSPH is compressible by design (about 1 % at the floor here, B = 50 kPa) and settles

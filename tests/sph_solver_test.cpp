@@ -52,6 +52,19 @@ TEST(SolverSettings, ValidateNamesTheJsonPath) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("/sph/boundary_model"), std::string::npos) << e.what();
   }
+  // The distance model packs its solid for the rest distance, which it must reach.
+  s = SolverSettings{};
+  s.boundary_model = "distance";
+  s.boundary_rest_distance_factor = 3.5;  // fine for particles, beyond 0.75 h / r here
+  try {
+    s.validate("/sph");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/sph/boundary_rest_distance_factor"), std::string::npos)
+        << e.what();
+  }
+  s.boundary_model = "particles";
+  EXPECT_NO_THROW(s.validate("/sph"));
   s = SolverSettings{};
   s.max_iterations = 1;  // below min_iterations: reported, not clamped
   EXPECT_THROW(s.validate(), ConfigError);
@@ -218,8 +231,8 @@ class DownwardKick final : public PressureSolver {
 };
 
 // Height after one step of a particle `start` above a floor kicked down by `drop`. At 5 r
-// its nearest boundary sample is 5 r > h = 4 r away, so it has no boundary neighbours;
-// under the distance model a wall acts within h + 1.25 r, so it starts at 6.5 r there.
+// its nearest boundary sample is 5 r > h = 4 r away, so it has no boundary neighbours
+// (and no wall of the distance model, which acts within h of the mesh).
 double heightAfterKick(bool correction, float start, float drop,
                        const std::string& model = "particles") {
   SolverSettings s = smallSettings();
@@ -244,7 +257,8 @@ double heightAfterKick(bool correction, float start, float drop,
 
 TEST(Solver, LeakGuardCatchesParticlesThatStartedFarFromTheWall) {
   const float r = 0.01f;
-  for (const auto& [model, start] : {std::pair{"particles", 5 * r}, {"distance", 6.5f * r}}) {
+  const float start = 5 * r;
+  for (const std::string model : {"particles", "distance"}) {
     // 1 r below the floor (a path sampled once), 9 r below (several lookups along the
     // path).
     for (const float drop : {start + r, start + 9 * r}) {

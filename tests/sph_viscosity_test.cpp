@@ -181,11 +181,11 @@ TEST(ViscosityStandard, WallFrictionOnlyWithBoundaryViscosity) {
 }
 
 // The distance boundary model's wall friction (the same sum integrated over the wall's
-// half-space, WallIntegrals::frictionNormal) has the same properties. It is stronger than
-// the particle wall's for the same boundary_viscosity: its solid begins 1.25 r in front of
-// the mesh, where the Akinci layer sits on it, and the summand weighs near points by
-// 1 / |x_ib|^2. Measured on this slab: 4.3 times (-0.786 against -0.183 m/s^2); the bound
-// guards that figure, which docs/scene_format.md gives users.
+// half-space, WallIntegrals::frictionNormal, at the solid's packing) has the same
+// properties, and about the particle wall's strength for the same boundary_viscosity.
+// Measured on this slab: 0.71 times (-0.131 against -0.183 m/s^2); the bounds guard that
+// figure, which docs/scene_format.md gives users. (Session 9's solid began 1.25 r in front
+// of the mesh at the fluid's packing: 4.3 times.)
 TEST(ViscosityStandard, DistanceWallFrictionBehavesLikeTheParticleWall) {
   const Vec3f slide(1, 0, 0);
   EXPECT_NEAR(meanSlipAcceleration(0, slide, Vec3f::Zero(), "distance"), 0.f, 1e-4f);
@@ -197,8 +197,8 @@ TEST(ViscosityStandard, DistanceWallFrictionBehavesLikeTheParticleWall) {
               1e-3f * -braking);
   EXPECT_NEAR(meanSlipAcceleration(2e-3, slide, Vec3f::Zero(), "distance"), 2 * braking,
               1e-3f * -braking);
-  EXPECT_GT(braking / particles, 4.f);
-  EXPECT_LT(braking / particles, 4.6f);
+  EXPECT_GT(braking / particles, 0.65f);
+  EXPECT_LT(braking / particles, 0.78f);
 }
 
 TEST(ViscosityStandard, LimitsTheTimeStepLikeAnExplicitDiffusion) {

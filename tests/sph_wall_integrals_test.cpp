@@ -1,6 +1,6 @@
 // The half-space integrals of the distance boundary model against brute-force sums over
-// a fine lattice of the solid, for both kernels, and their use by the solver: a particle
-// held at rest against a wall of each model.
+// a fine lattice of the solid, for both kernels, and their use by the solver: a fluid
+// layer at rest on a wall of each model.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -72,9 +72,10 @@ TEST(WallIntegrals, MatchBruteForceSumsOverTheHalfSpace) {
 
 // A shallow layer in a box tank: under both models the bottom layer settles within a
 // radius of the rest distance (boundary_rest_distance_factor r = 2.25 r), where the fill
-// put it. Measured: 1.89 r (particles) and 1.58 r (distance), the lowest particle at 1.50
-// and 1.17 r: the column's weight presses the layer into the wall's density gradient,
-// which the half-space (its solid beginning 1.25 r in front of the mesh) gives more room.
+// put it. Measured: 1.89 r (particles) and 2.34 r (distance), the lowest particle at 1.50
+// and 2.20 r: the column's weight presses the layer into the Akinci layer's density
+// gradient; the distance model's packed solid is stiffer (session 9's, 1.25 r in front of
+// the mesh at the fluid's packing, let it sink to 1.58 r).
 TEST(WallIntegrals, BottomLayerRestsAtTheRestDistanceUnderBothModels) {
   for (const std::string model : {"particles", "distance"}) {
     SolverSettings s;
