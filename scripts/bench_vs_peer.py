@@ -12,7 +12,9 @@ the tank mesh's path made absolute; everything else (DFSPH, CFL 1, 5 ms, toleran
 and 0.1 %, standard viscosity 0.01, volume maps) is the peer's file. This project runs the
 same geometry, tolerances and viscosity model (tests/bench/sph_time_to_solution.cpp), once
 with its own particle mass (blocks at rest density) and once with the peer's (0.8 of it:
-the peer's blocks start 20 % under-dense), see --volume-factors.
+the peer's blocks start 20 % under-dense), see --volume-factors. --peer-akinci also runs
+the peer with Akinci boundary particles (its boundaryHandlingMethod 0), the like-for-like
+partner of this project's default boundary model.
 
   scripts/bench_vs_peer.py --peer ~/SPlisHSPlasH/bin/SPHSimulator \\
       --peer-scene ~/SPlisHSPlasH/data/Scenes/DamBreakModel.json --radii 0.0125 0.01 0.008
@@ -54,18 +56,20 @@ def ours(binary, radius, seconds, threads, volume_factor, model):
             "stepping": r["wall_s"], "rss": rss}
 
 
-def peer(binary, scene_path, radius, seconds, threads, work):
+def peer(binary, scene_path, radius, seconds, threads, work, akinci=False):
     scene = json.load(open(scene_path))
     cfg = scene["Configuration"]
     cfg["particleRadius"] = radius
     cfg["stopAt"] = seconds
+    if akinci:
+        cfg["boundaryHandlingMethod"] = 0  # Akinci 2012 boundary particles
     for key in ("enableVTKExport", "enablePartioExport", "enableRigidBodyExport",
                 "enableRigidBodyVTKExport", "enableStateExport"):
         cfg[key] = False
     base = os.path.dirname(os.path.abspath(scene_path))
     for body in scene.get("RigidBodies", []):
         body["geometryFile"] = os.path.normpath(os.path.join(base, body["geometryFile"]))
-    path = os.path.join(work, f"DamBreakModel_r{radius}.json")
+    path = os.path.join(work, f"DamBreakModel_r{radius}{'_akinci' if akinci else ''}.json")
     json.dump(scene, open(path, "w"), indent=1)
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
     out, wall, rss = run([binary, "--no-gui", "--no-cache", "--output-dir",
@@ -100,6 +104,9 @@ def main():
                     "rest density; 0.8: the peer's mass per particle)")
     ap.add_argument("--boundary-models", nargs="+", default=["particles", "distance"],
                     help="this project's boundary models (SolverSettings::boundary_model)")
+    ap.add_argument("--peer-akinci", action="store_true",
+                    help="also run the peer with Akinci boundary particles (its "
+                    "boundaryHandlingMethod 0) instead of its scene's volume maps")
     ap.add_argument("--json", help="also write every run here (JSON lines)")
     a = ap.parse_args()
     rows = []
@@ -108,6 +115,11 @@ def main():
             for radius in a.radii:
                 p = peer(a.peer, a.peer_scene, radius, a.time, a.threads, work)
                 print(f"r = {radius}: peer {p['wall']:.1f} s", file=sys.stderr)
+                if a.peer_akinci:
+                    pa = peer(a.peer, a.peer_scene, radius, a.time, a.threads, work, akinci=True)
+                    rows.append({"radius": radius, "repeat": repeat, "peer_akinci": pa})
+                    print(f"r = {radius}: peer with Akinci boundaries {pa['wall']:.1f} s",
+                          file=sys.stderr)
                 for factor in a.volume_factors:
                     for model in a.boundary_models:
                         o = ours(a.ours, radius, a.time, a.threads, factor, model)
@@ -125,6 +137,8 @@ def main():
           "| peak RSS per fluid particle, B (ours / peer) |")
     print("|---|---|---|---|---|---|---|---|---|")
     for row in rows:
+        if "peer_akinci" in row:
+            continue
         o, p = row["ours"], row["peer"]
         print(f"| {row['radius']} | {row['volume_factor']} | {row['boundary']} "
               f"| {o['fluid']:,} / {p['fluid']:,} "
@@ -132,6 +146,16 @@ def main():
               f"| {o['wall']:.1f} / {p['wall']:.1f} | {p['wall'] / o['wall']:.2f} "
               f"| {o['stepping']:.1f} / {p['stepping']:.1f} "
               f"| {o['rss'] / o['fluid']:.0f} / {p['rss'] / p['fluid']:.0f} |")
+    akinci = [row for row in rows if "peer_akinci" in row]
+    if akinci:
+        print("\nThe peer with Akinci boundary particles:\n")
+        print("| r (m) | fluid particles | steps | time to solution, s | stepping, s "
+              "| peak RSS per fluid particle, B |")
+        print("|---|---|---|---|---|---|")
+        for row in akinci:
+            p = row["peer_akinci"]
+            print(f"| {row['radius']} | {p['fluid']:,} | {p['steps']} | {p['wall']:.1f} "
+                  f"| {p['stepping']:.1f} | {p['rss'] / p['fluid']:.0f} |")
 
 
 if __name__ == "__main__":

@@ -78,14 +78,15 @@ struct SolverSettings {
   /// - "particles" (default): Akinci et al. 2012 boundary particles sampled on the mesh at
   ///   1.5 r. Exact for any shape the sampling resolves, including thin shells and sharp
   ///   corners; costs ~117 B per boundary particle and a fluid-boundary neighbour search.
-  /// - "distance": no boundary particles; each fluid particle within reach of a mesh takes
+  /// - "distance": no boundary particles; each fluid particle within h of a mesh takes
   ///   the kernel integrals of the half-spaces beyond its wall planes there
   ///   (sph/wall_integrals.h), from one range query on the mesh per step. No memory per
   ///   wall area; flat walls exact, concave corners combined from their walls, convex
   ///   edges and features thinner than the support over-counted as solid.
   /// In both the first fluid layer rests at boundary_rest_distance_factor r from the mesh:
-  /// the distance model's solid begins (boundary_rest_distance_factor - 1) r in front of
-  /// the mesh, so that scenes fill and hold the same water under either.
+  /// the distance model's solid begins at the mesh, packed more densely than the fluid
+  /// (WallIntegrals::packingForRestDistance: 10.4 times for the cubic spline at 4 r and
+  /// 2.25 r), so that scenes fill and hold the same water under either.
   std::string boundary_model = "particles";
   /// Last-resort position correction against the boundary meshes (see Solver).
   bool boundary_correction = true;
@@ -97,6 +98,7 @@ struct SolverSettings {
   /// about 2.0-2.25 r; fluid placed closer starts over-dense (+55 % at r), and the first
   /// pressure solve turns that into speeds of metres per second. Initial fluid is placed at
   /// least this far from every boundary, and the leak guard puts particles back at it.
+  /// The distance model packs its solid for it, and needs it at most 0.75 support_factor.
   double boundary_rest_distance_factor = 2.25;
   /// Cap on the velocity change one pressure solve may give a particle, as a displacement
   /// over the step in lattice spacings (2r). The solvers linearise the density about the

@@ -13,7 +13,9 @@
 /// distance s to the plane (s > 0 outside the solid). Exact for flat walls. The solver
 /// (Solver::findWalls) takes one plane per wall of a concave edge or corner and combines
 /// their half-spaces as 1 - prod (1 - D_k); a convex edge or a body thinner than the
-/// support is one half-space, which over-counts its solid.
+/// support is one half-space, which over-counts its solid. The solid's plane is the mesh's
+/// and the solver scales every integral but the neighbour count by the solid's packing
+/// (packingForRestDistance), which sets where the fluid rests.
 ///
 /// Why tables and not the closed forms: they hold for any kernel of the solver (cubic
 /// spline, Wendland) from its W alone, integrated once in double precision.
