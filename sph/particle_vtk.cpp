@@ -20,9 +20,27 @@ void writeParticlesVtk(const std::filesystem::path& path, const Solver& solver) 
 }
 
 void writeBoundaryVtk(const std::filesystem::path& path, const Solver& solver) {
-  vtk::Field vol{"volume", 1, {}};
-  vol.values.assign(solver.boundaryVolumes().begin(), solver.boundaryVolumes().end());
-  vtk::writePoints(path, solver.boundaryPositions(), {vol});
+  if (solver.settings().boundary_model == "particles") {
+    vtk::Field vol{"volume", 1, {}};
+    vol.values.assign(solver.boundaryVolumes().begin(), solver.boundaryVolumes().end());
+    vtk::writePoints(path, solver.boundaryPositions(), {vol});
+    return;
+  }
+  // No boundary particles: the meshes the walls are taken from, posed, with the index of
+  // the boundary each vertex belongs to.
+  TriangleMesh all;
+  vtk::Field object{"boundary", 1, {}};
+  for (std::size_t b = 0; b < solver.boundaryCount(); ++b) {
+    const BoundaryObject& obj = solver.boundary(b);
+    const auto base = std::uint32_t(all.vertices.size());
+    for (const Vec3f& v : obj.mesh().vertices) {
+      all.vertices.push_back(obj.worldFromObject() * v);
+      object.values.push_back(float(b));
+    }
+    for (const auto& t : obj.mesh().triangles)
+      all.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  }
+  vtk::writeMesh(path, all, {object});
 }
 
 }  // namespace il::sph

@@ -14,7 +14,9 @@ namespace il::sph {
 /// @throw IoError naming the file.
 void writeParticlesVtk(const std::filesystem::path& path, const Solver& solver);
 
-/// @brief Writes the boundary particles (world positions) with their "volume" (m^3).
+/// @brief Writes the boundary particles (world positions) with their "volume" (m^3), or,
+/// under the mesh boundary model ("distance"), the boundary meshes posed in the world as
+/// one triangle mesh with the point field "boundary" (the boundary's index).
 void writeBoundaryVtk(const std::filesystem::path& path, const Solver& solver);
 
 }  // namespace il::sph

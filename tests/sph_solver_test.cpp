@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <utility>
 
@@ -315,6 +318,36 @@ TEST(Solver, SortingKeepsIdsAndWritesVtk) {
   writeBoundaryVtk(dir / "boundary.vtk", solver);
   EXPECT_GT(std::filesystem::file_size(dir / "frame.vtk"), n * 12);
   EXPECT_GT(std::filesystem::file_size(dir / "boundary.vtk"), 100u);
+}
+
+// Without boundary particles the boundary frames hold the meshes, posed where they are.
+TEST(Solver, DistanceModelBoundaryVtkHoldsThePosedMeshes) {
+  SolverSettings s = smallSettings();
+  s.boundary_model = "distance";
+  Solver solver(s);
+  solver.addBoundary(makeBoxMesh(Aabb(Vec3f(0, 0, 0), Vec3f(0.2f, 0.2f, 0.3f))), "tank");
+  const TriangleMesh box = makeBoxMesh(Aabb(Vec3f(0, 0, 0), Vec3f(0.05f, 0.05f, 0.05f)));
+  const std::size_t stirrer = solver.addBoundary(box, "stirrer");
+  Affine3f pose = Affine3f::Identity();
+  pose.translation() = Vec3f(0.1f, 0.1f, 0.1f);
+  solver.setBoundaryTransform(stirrer, pose, Vec3f::Zero(), Vec3f::Zero());
+  const auto path = std::filesystem::path(IL_TEST_OUTPUT_DIR) / "sph" / "distance_boundary.vtk";
+  std::filesystem::create_directories(path.parent_path());
+  writeBoundaryVtk(path, solver);
+  std::ifstream in(path, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("POINTS 16 float\n"), std::string::npos);
+  EXPECT_NE(text.find("POLYGONS 24 96\n"), std::string::npos);
+  EXPECT_NE(text.find("boundary"), std::string::npos);
+  // The stirrer's first vertex (big-endian floats after the tank's 8), moved by the pose.
+  const std::size_t at = text.find("POINTS 16 float\n") + 16 + 8 * 12;
+  float xyz[3];
+  for (int k = 0; k < 3; ++k) {
+    std::uint32_t bits = 0;
+    for (int b = 0; b < 4; ++b) bits = (bits << 8) | std::uint8_t(text[at + 4 * k + b]);
+    std::memcpy(&xyz[k], &bits, 4);
+  }
+  EXPECT_TRUE(Vec3f(xyz[0], xyz[1], xyz[2]).isApprox(pose * box.vertices[0], 1e-6f));
 }
 
 }  // namespace
