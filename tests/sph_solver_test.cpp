@@ -23,16 +23,21 @@ SolverSettings smallSettings() {
   return s;
 }
 
+// validate("/sph") must refuse `s` with an error that names `pointer`.
+void expectRefusedNaming(const SolverSettings& s, const std::string& pointer) {
+  try {
+    s.validate("/sph");
+    ADD_FAILURE() << "accepted; expected an error naming " << pointer;
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(pointer), std::string::npos) << e.what();
+  }
+}
+
 TEST(SolverSettings, ValidateNamesTheJsonPath) {
   SolverSettings s;
   EXPECT_NO_THROW(s.validate("/sph"));
   s.viscosity = -1;
-  try {
-    s.validate("/sph");
-    FAIL();
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("/sph/viscosity"), std::string::npos) << e.what();
-  }
+  expectRefusedNaming(s, "/sph/viscosity");
   s = SolverSettings{};
   s.pressure_solver = "pcisph";
   EXPECT_THROW(s.validate("/sph"), ConfigError);
@@ -41,31 +46,15 @@ TEST(SolverSettings, ValidateNamesTheJsonPath) {
   EXPECT_THROW(s.validate(), ConfigError);
   s = SolverSettings{};
   s.particle_radius = 1e-300;  // positive, but zero as a float
-  try {
-    s.validate("/sph");
-    FAIL();
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("/sph/particle_radius"), std::string::npos) << e.what();
-  }
+  expectRefusedNaming(s, "/sph/particle_radius");
   s = SolverSettings{};
   s.boundary_model = "sdf";
-  try {
-    s.validate("/sph");
-    FAIL();
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("/sph/boundary_model"), std::string::npos) << e.what();
-  }
+  expectRefusedNaming(s, "/sph/boundary_model");
   // The distance model packs its solid for the rest distance, which it must reach.
   s = SolverSettings{};
   s.boundary_model = "distance";
   s.boundary_rest_distance_factor = 3.5;  // fine for particles, beyond 0.75 h / r here
-  try {
-    s.validate("/sph");
-    FAIL();
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("/sph/boundary_rest_distance_factor"), std::string::npos)
-        << e.what();
-  }
+  expectRefusedNaming(s, "/sph/boundary_rest_distance_factor");
   s.boundary_model = "particles";
   EXPECT_NO_THROW(s.validate("/sph"));
   s = SolverSettings{};
