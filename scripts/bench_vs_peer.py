@@ -109,7 +109,7 @@ def main():
                     "boundaryHandlingMethod 0) instead of its scene's volume maps")
     ap.add_argument("--json", help="also write every run here (JSON lines)")
     a = ap.parse_args()
-    rows = []
+    rows, akinci = [], []
     with tempfile.TemporaryDirectory() as work:
         for repeat in range(a.repeats):
             for radius in a.radii:
@@ -117,7 +117,7 @@ def main():
                 print(f"r = {radius}: peer {p['wall']:.1f} s", file=sys.stderr)
                 if a.peer_akinci:
                     pa = peer(a.peer, a.peer_scene, radius, a.time, a.threads, work, akinci=True)
-                    rows.append({"radius": radius, "repeat": repeat, "peer_akinci": pa})
+                    akinci.append({"radius": radius, "repeat": repeat, "peer_akinci": pa})
                     print(f"r = {radius}: peer with Akinci boundaries {pa['wall']:.1f} s",
                           file=sys.stderr)
                 for factor in a.volume_factors:
@@ -129,7 +129,7 @@ def main():
                               f"{o['wall']:.1f} s", file=sys.stderr)
     if a.json:
         with open(a.json, "w") as f:
-            for row in rows:
+            for row in rows + akinci:
                 f.write(json.dumps(row) + "\n")
     print(f"{a.time} s simulated, {a.threads} threads\n")
     print("| r (m) | volume factor | boundary | fluid particles | steps (ours / peer) "
@@ -137,8 +137,6 @@ def main():
           "| peak RSS per fluid particle, B (ours / peer) |")
     print("|---|---|---|---|---|---|---|---|---|")
     for row in rows:
-        if "peer_akinci" in row:
-            continue
         o, p = row["ours"], row["peer"]
         print(f"| {row['radius']} | {row['volume_factor']} | {row['boundary']} "
               f"| {o['fluid']:,} / {p['fluid']:,} "
@@ -146,7 +144,6 @@ def main():
               f"| {o['wall']:.1f} / {p['wall']:.1f} | {p['wall'] / o['wall']:.2f} "
               f"| {o['stepping']:.1f} / {p['stepping']:.1f} "
               f"| {o['rss'] / o['fluid']:.0f} / {p['rss'] / p['fluid']:.0f} |")
-    akinci = [row for row in rows if "peer_akinci" in row]
     if akinci:
         print("\nThe peer with Akinci boundary particles:\n")
         print("| r (m) | fluid particles | steps | time to solution, s | stepping, s "

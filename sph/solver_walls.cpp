@@ -22,10 +22,9 @@ void Solver::findWalls() {
   if (!wallIntegrals_ || n == 0 || boundaries_.empty()) return;
   const WallIntegrals& wi = *wallIntegrals_;
   // The solid begins at the mesh, and a wall acts on particles closer than h to it. It is
-  // packed `packing` times as densely as the fluid's lattice, so that the first fluid
+  // packed wallPacking_ times as densely as the fluid's lattice, so that the first fluid
   // layer rests at boundary_rest_distance_factor r (SolverSettings::boundary_model).
   const float reach = support_;
-  const float packing = wallPacking_;
   const float behind = 1e-3f * radius_;  // coplanar within rounding counts as behind
   const bool friction = settings_.boundary_viscosity > 0;  // else no force reads them
   struct Object {
@@ -135,12 +134,12 @@ void Solver::findWalls() {
           // The union is filled at the walls' packing; the neighbour count stays the
           // lattice's (the free-surface tests count sites, not mass).
           WallContact w = planes[k].contact;
-          w.density = packing * before * planes[k].share;
-          w.gradient = -packing * others * wi.densitySlope(w.distance) * w.normal;
+          w.density = wallPacking_ * before * planes[k].share;
+          w.gradient = -wallPacking_ * others * wi.densitySlope(w.distance) * w.normal;
           w.neighbors = others * wi.neighbourCount(w.distance);
           if (friction) {
-            w.frictionNormal = packing * others * wi.frictionNormal(w.distance);
-            w.frictionTangential = packing * others * wi.frictionTangential(w.distance);
+            w.frictionNormal = wallPacking_ * others * wi.frictionNormal(w.distance);
+            w.frictionTangential = wallPacking_ * others * wi.frictionTangential(w.distance);
           }
           before *= 1.f - planes[k].share;
           out.push_back(w);
